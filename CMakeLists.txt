@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+
+project(otforce
+  VERSION 0.1.0
+  DESCRIPTION "Haptic guidance, trap calibration and rig control for optical tweezers"
+  HOMEPAGE_URL "https://example.invalid/otforce"
+  LANGUAGES C CXX)
+
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(OTF_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(OTF_SANITIZE)
+  set(OTF_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all
+      -fno-omit-frame-pointer)
+  add_compile_options(${OTF_SANITIZER_FLAGS})
+  add_link_options(${OTF_SANITIZER_FLAGS})
+endif()
+
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+endif()
+
+include(GNUInstallDirs)
+include(CTest)
+
+add_subdirectory(libotforce)
+add_subdirectory(tools)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,62 @@
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+configure_file(include/otforce/version.h.in
+               ${CMAKE_CURRENT_BINARY_DIR}/include/otforce/version.h @ONLY)
+
+add_library(otforce SHARED
+  src/core/error.cpp
+  src/frames/frames.cpp
+  src/physics/hydrodynamics.cpp
+  src/capi/common.cpp
+  src/capi/frames.cpp
+  src/capi/physics.cpp)
+add_library(otforce::otforce ALIAS otforce)
+
+target_include_directories(otforce
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE src)
+target_compile_definitions(otforce PRIVATE OTF_BUILDING)
+target_link_libraries(otforce PRIVATE Eigen3::Eigen)
+
+set(OTF_VERSION_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/otforce.map)
+target_link_options(otforce PRIVATE
+  "LINKER:--version-script=${OTF_VERSION_SCRIPT}" "LINKER:--no-undefined")
+set_target_properties(otforce PROPERTIES
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}  # 0 until the ABI is frozen
+  C_VISIBILITY_PRESET hidden
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON
+  LINK_DEPENDS ${OTF_VERSION_SCRIPT})
+
+# --- install: library, headers, CMake package, pkg-config -------------------------------
+include(CMakePackageConfigHelpers)
+set(OTF_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/otforce)
+
+install(TARGETS otforce EXPORT otforceTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/otforce DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.h")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/otforce/version.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/otforce)
+install(EXPORT otforceTargets NAMESPACE otforce:: DESTINATION ${OTF_CMAKE_DIR})
+
+configure_package_config_file(cmake/otforceConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/otforceConfig.cmake INSTALL_DESTINATION ${OTF_CMAKE_DIR})
+# Before 1.0 a minor release may break the ABI, so only the same minor version matches.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/otforceConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/otforceConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/otforceConfigVersion.cmake
+  DESTINATION ${OTF_CMAKE_DIR})
+
+# The .pc file finds its prefix from its own location, so an installed tree can be moved.
+file(RELATIVE_PATH OTF_PC_TO_PREFIX "/p/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/p")
+configure_file(cmake/otforce.pc.in ${CMAKE_CURRENT_BINARY_DIR}/otforce.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/otforce.pc
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -1,0 +1,12 @@
+/*
+ * otforce/otforce.h - the whole libotforce C API. Include this, link -lotforce.
+ * Conventions: otforce/common.h.
+ */
+#ifndef OTFORCE_OTFORCE_H
+#define OTFORCE_OTFORCE_H
+
+#include "otforce/common.h"
+#include "otforce/frames.h"
+#include "otforce/physics.h"
+
+#endif /* OTFORCE_OTFORCE_H */

@@ -1,0 +1,43 @@
+// The one way a C entry point runs library code: exceptions stop here and become a status
+// code, a thread-local message and, for calls on a handle, the handle's message.
+#pragma once
+
+#include <exception>
+#include <new>
+
+#include "core/error.hpp"
+
+namespace otf::capi {
+
+inline int fail(const HandleError* handle_error, const char* function, int status,
+                const char* message) noexcept {
+    thread_last_error().set(function, message);
+    if (handle_error != nullptr) handle_error->set(function, message);
+    return status;
+}
+
+// Runs body(); returns OTF_OK or the status of whatever it threw.
+template <class Body>
+int guard(const char* function, const HandleError* handle_error, Body&& body) noexcept {
+    try {
+        body();
+        return OTF_OK;
+    } catch (const Error& e) {
+        return fail(handle_error, function, e.status(), e.what());
+    } catch (const std::bad_alloc&) {
+        return fail(handle_error, function, OTF_E_NO_MEMORY, "out of memory");
+    } catch (const std::exception& e) {
+        return fail(handle_error, function, OTF_E_INTERNAL, e.what());
+    } catch (...) {
+        return fail(handle_error, function, OTF_E_INTERNAL, "unknown exception");
+    }
+}
+
+// A required pointer argument.
+template <class T>
+T* require(const char* name, T* pointer) {
+    if (pointer == nullptr) throw Error(OTF_E_NULL, std::string(name) + " is NULL");
+    return pointer;
+}
+
+}  // namespace otf::capi

@@ -1,0 +1,71 @@
+#include "cli/cli.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+
+#include "otforce/otforce.h"
+
+namespace otf::cli {
+
+namespace {
+bool contains(const std::vector<std::string>& list, const std::string& item) {
+    return std::find(list.begin(), list.end(), item) != list.end();
+}
+}  // namespace
+
+Args::Args(std::vector<std::string> argv, const std::vector<std::string>& value_options,
+           const std::vector<std::string>& flags) {
+    for (std::size_t i = 0; i < argv.size(); ++i) {
+        const std::string& arg = argv[i];
+        if (arg.rfind("--", 0) != 0) throw UsageError("unexpected argument '" + arg + "'");
+        const std::string name = arg.substr(2);
+        if (contains(flags, name)) {
+            flags_.push_back(name);
+        } else if (contains(value_options, name)) {
+            if (i + 1 >= argv.size()) throw UsageError("option '" + arg + "' needs a value");
+            values_[name] = argv[++i];
+        } else {
+            throw UsageError("unknown option '" + arg + "'");
+        }
+    }
+}
+
+bool Args::flag(const std::string& name) const { return contains(flags_, name); }
+
+double Args::number(const std::string& name, double fallback) const {
+    const auto it = values_.find(name);
+    if (it == values_.end()) return fallback;
+    const char* text = it->second.c_str();
+    char* end = nullptr;
+    errno = 0;
+    const double value = std::strtod(text, &end);
+    if (end == text || *end != '\0' || errno == ERANGE)
+        throw UsageError("--" + name + " takes a number, not '" + it->second + "'");
+    return value;
+}
+
+void print_report(const std::vector<Row>& rows, bool json) {
+    if (json) {
+        std::printf("{");
+        for (std::size_t i = 0; i < rows.size(); ++i)
+            std::printf("%s\"%s\": %.17g", i ? ", " : "", rows[i].key.c_str(), rows[i].value);
+        std::printf("}\n");
+        return;
+    }
+    std::size_t width = 0;
+    for (const Row& r : rows) width = std::max(width, r.label.size());
+    for (const Row& r : rows)
+        std::printf("%-*s  %12.6g  %s\n", static_cast<int>(width), r.label.c_str(), r.value,
+                    r.unit.c_str());
+}
+
+void check(int status) {
+    if (status == OTF_OK) return;
+    const std::string message = otf_last_error();
+    if (status == OTF_E_INVALID_ARG || status == OTF_E_DOMAIN) throw InputError(message);
+    throw std::runtime_error(message + " (" + otf_strerror(status) + ")");
+}
+
+}  // namespace otf::cli

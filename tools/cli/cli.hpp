@@ -1,0 +1,71 @@
+// What every otforce command-line tool shares: argument parsing, the exit codes, the
+// human table and the --json report, and mapping library status codes to messages.
+#pragma once
+
+#include <cstdio>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace otf::cli {
+
+// Exit codes: a contract with scripts.
+enum Exit { exit_ok = 0, exit_failure = 1, exit_usage = 2, exit_bad_input = 3 };
+
+// Thrown for a malformed command line (exit 2) and for input the library refuses (exit 3).
+struct UsageError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+struct InputError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// `--name value` options and `--flag` switches after a subcommand. Every name must be one
+// of those declared, so a misspelt option is a usage error, not a silent default.
+class Args {
+public:
+    Args(std::vector<std::string> argv, const std::vector<std::string>& value_options,
+         const std::vector<std::string>& flags);
+    bool flag(const std::string& name) const;
+    // The option as a number; `fallback` when absent. Text that is not a whole number
+    // is a usage error.
+    double number(const std::string& name, double fallback) const;
+
+private:
+    std::map<std::string, std::string> values_;
+    std::vector<std::string> flags_;
+};
+
+// One row of a report: a stable JSON key, a label and unit for people, and the value.
+struct Row {
+    std::string key;
+    std::string label;
+    std::string unit;
+    double value;
+};
+
+// Prints rows as an aligned table, or as one JSON object keyed by Row::key.
+void print_report(const std::vector<Row>& rows, bool json);
+
+// Throws the right error when a libotforce call did not return OTF_OK.
+void check(int status);
+
+// Runs a tool's body and turns its exceptions into a message on stderr and an exit code.
+template <class Body>
+int run(const char* tool, Body&& body) {
+    try {
+        return body();
+    } catch (const UsageError& e) {
+        std::fprintf(stderr, "%s: %s (try --help)\n", tool, e.what());
+        return exit_usage;
+    } catch (const InputError& e) {
+        std::fprintf(stderr, "%s: %s\n", tool, e.what());
+        return exit_bad_input;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s: %s\n", tool, e.what());
+        return exit_failure;
+    }
+}
+
+}  // namespace otf::cli

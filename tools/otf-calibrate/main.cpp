@@ -1,0 +1,141 @@
+// otf-calibrate: trap physics and calibration from the command line.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli/cli.hpp"
+#include "otforce/otforce.h"
+
+namespace {
+
+using otf::cli::Args;
+using otf::cli::check;
+using otf::cli::Row;
+
+const char* const usage_text =
+    "usage: otf-calibrate COMMAND [OPTIONS] [--json]\n"
+    "\n"
+    "Trap physics and calibration for optical tweezers (SPEC section 6).\n"
+    "\n"
+    "commands:\n"
+    "  viscosity --temperature-c T\n"
+    "      water viscosity (Huber et al. 2009)           -> viscosity_pa_s\n"
+    "  faxen --radius-um R --height-um H\n"
+    "      wall corrections at centre height H           -> faxen_parallel,\n"
+    "                                                       brenner_perpendicular\n"
+    "  limits [--radius-um R] [--height-um H] [--temperature-c T]\n"
+    "         [--escape-velocity-um-s V] [--pixel-size-um P] [--px-per-mm S]\n"
+    "      the rig's operating limits from the bulk escape speed V: escape force, the\n"
+    "      safe stage speed at height H and the matching stylus speed. Defaults are the\n"
+    "      paper's rig: R 1.75, H 1.925 (h/r = 1.1), T 20, V 100, P 0.2, S 3.\n"
+    "\n"
+    "options:\n"
+    "  --json       one JSON object with the keys named above, instead of a table\n"
+    "  --help       this text\n"
+    "  --version    the tool and library versions\n"
+    "\n"
+    "exit codes: 0 ok, 1 failure, 2 usage error, 3 bad input\n";
+
+std::vector<Row> viscosity(const Args& args) {
+    const double temperature_c = args.number("temperature-c", NAN);
+    if (std::isnan(temperature_c)) throw otf::cli::UsageError("viscosity needs --temperature-c");
+    double viscosity_pa_s = 0;
+    check(otf_physics_water_viscosity(&viscosity_pa_s, temperature_c));
+    return {{"viscosity_pa_s", "water viscosity", "Pa s", viscosity_pa_s}};
+}
+
+std::vector<Row> faxen(const Args& args) {
+    const double radius_um = args.number("radius-um", NAN);
+    const double height_um = args.number("height-um", NAN);
+    if (std::isnan(radius_um) || std::isnan(height_um))
+        throw otf::cli::UsageError("faxen needs --radius-um and --height-um");
+    double parallel = 0, perpendicular = 0;
+    check(otf_physics_wall_factor(&parallel, OTF_WALL_PARALLEL, radius_um, height_um));
+    check(otf_physics_wall_factor(&perpendicular, OTF_WALL_PERPENDICULAR, radius_um, height_um));
+    return {{"faxen_parallel", "wall factor, parallel (Faxen)", "", parallel},
+            {"brenner_perpendicular", "wall factor, perpendicular (Brenner)", "", perpendicular}};
+}
+
+std::vector<Row> limits(const Args& args) {
+    const double radius_um = args.number("radius-um", 1.75);
+    const double height_um = args.number("height-um", 1.925);
+    const double temperature_c = args.number("temperature-c", 20.0);
+    const double escape_um_s = args.number("escape-velocity-um-s", 100.0);
+
+    otf_frames_options options;
+    check(otf_frames_options_init(&options, sizeof options));
+    options.pixel_size_um = args.number("pixel-size-um", options.pixel_size_um);
+    options.image_px_per_haptic_mm = args.number("px-per-mm", options.image_px_per_haptic_mm);
+    otf_frames* raw_frames = nullptr;
+    check(otf_frames_new(&raw_frames, &options));
+    const std::unique_ptr<otf_frames, decltype(&otf_frames_free)> frames(raw_frames,
+                                                                         otf_frames_free);
+    double viscosity_pa_s = 0, drag = 0, parallel = 0, perpendicular = 0, force_pN = 0;
+    double v_max_um_s = 0, um_to_mm = 0, mm_to_um = 0;
+    check(otf_physics_water_viscosity(&viscosity_pa_s, temperature_c));
+    check(otf_physics_stokes_drag(&drag, radius_um, viscosity_pa_s));
+    check(otf_physics_wall_factor(&parallel, OTF_WALL_PARALLEL, radius_um, height_um));
+    check(otf_physics_wall_factor(&perpendicular, OTF_WALL_PERPENDICULAR, radius_um, height_um));
+    check(otf_physics_escape_force(&force_pN, escape_um_s, radius_um, viscosity_pa_s));
+    check(otf_physics_max_safe_speed(&v_max_um_s, escape_um_s, radius_um, height_um));
+    check(otf_frames_scale(&um_to_mm, frames.get(), OTF_FRAME_SAMPLE_UM, OTF_FRAME_HAPTIC_MM));
+    check(otf_frames_scale(&mm_to_um, frames.get(), OTF_FRAME_HAPTIC_MM, OTF_FRAME_SAMPLE_UM));
+
+    return {
+        {"viscosity_pa_s", "water viscosity", "Pa s", viscosity_pa_s},
+        {"drag_pN_s_per_um", "Stokes drag coefficient (bulk)", "pN s/um", drag},
+        {"faxen_parallel", "wall factor, parallel (Faxen)", "", parallel},
+        {"brenner_perpendicular", "wall factor, perpendicular (Brenner)", "", perpendicular},
+        {"escape_force_pN", "escape force", "pN", force_pN},
+        {"max_velocity_um_s", "safe stage speed at height", "um/s", v_max_um_s},
+        {"stylus_speed_limit_mm_s", "matching stylus speed", "mm/s", v_max_um_s * um_to_mm},
+        // mm of stylus over um of sample, both as lengths: the paper's factor of 1666.7.
+        {"position_scale", "haptic-to-sample position scale", "", 1000.0 / mm_to_um},
+    };
+}
+
+struct Command {
+    const char* name;
+    std::vector<std::string> options;
+    std::vector<Row> (*compute)(const Args&);
+};
+
+const Command commands[] = {
+    {"viscosity", {"temperature-c"}, viscosity},
+    {"faxen", {"radius-um", "height-um"}, faxen},
+    {"limits",
+     {"radius-um", "height-um", "temperature-c", "escape-velocity-um-s", "pixel-size-um",
+      "px-per-mm"},
+     limits},
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    return otf::cli::run("otf-calibrate", [&] {
+        const std::vector<std::string> words(argv + 1, argv + argc);
+        if (words.empty()) throw otf::cli::UsageError("no command given");
+        const std::string& name = words[0];
+        if (name == "--help" || name == "-h") {
+            std::fputs(usage_text, stdout);
+            return otf::cli::exit_ok;
+        }
+        if (name == "--version") {
+            std::printf("otf-calibrate (otforce) %s\n", otf_version_string());
+            return otf::cli::exit_ok;
+        }
+        for (const Command& command : commands) {
+            if (name != command.name) continue;
+            const Args args({words.begin() + 1, words.end()}, command.options, {"json", "help"});
+            if (args.flag("help")) {
+                std::fputs(usage_text, stdout);
+                return otf::cli::exit_ok;
+            }
+            otf::cli::print_report(command.compute(args), args.flag("json"));
+            return otf::cli::exit_ok;
+        }
+        throw otf::cli::UsageError("unknown command '" + name + "'");
+    });
+}
