@@ -46,6 +46,11 @@ double Args::number(const std::string& name, double fallback) const {
     return value;
 }
 
+double Args::number(const std::string& name, const std::string& command) const {
+    if (values_.count(name) == 0) throw UsageError(command + " needs --" + name);
+    return number(name, 0.0);
+}
+
 void print_report(const std::vector<Row>& rows, bool json) {
     if (json) {
         std::printf("{");

@@ -31,6 +31,8 @@ public:
     // The option as a number; `fallback` when absent. Text that is not a whole number
     // is a usage error.
     double number(const std::string& name, double fallback) const;
+    // A required number: its absence is a usage error naming `command`.
+    double number(const std::string& name, const std::string& command) const;
 
 private:
     std::map<std::string, std::string> values_;

@@ -1,5 +1,4 @@
 // otf-calibrate: trap physics and calibration from the command line.
-#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -39,18 +38,15 @@ const char* const usage_text =
     "exit codes: 0 ok, 1 failure, 2 usage error, 3 bad input\n";
 
 std::vector<Row> viscosity(const Args& args) {
-    const double temperature_c = args.number("temperature-c", NAN);
-    if (std::isnan(temperature_c)) throw otf::cli::UsageError("viscosity needs --temperature-c");
+    const double temperature_c = args.number("temperature-c", "viscosity");
     double viscosity_pa_s = 0;
     check(otf_physics_water_viscosity(&viscosity_pa_s, temperature_c));
     return {{"viscosity_pa_s", "water viscosity", "Pa s", viscosity_pa_s}};
 }
 
 std::vector<Row> faxen(const Args& args) {
-    const double radius_um = args.number("radius-um", NAN);
-    const double height_um = args.number("height-um", NAN);
-    if (std::isnan(radius_um) || std::isnan(height_um))
-        throw otf::cli::UsageError("faxen needs --radius-um and --height-um");
+    const double radius_um = args.number("radius-um", "faxen");
+    const double height_um = args.number("height-um", "faxen");
     double parallel = 0, perpendicular = 0;
     check(otf_physics_wall_factor(&parallel, OTF_WALL_PARALLEL, radius_um, height_um));
     check(otf_physics_wall_factor(&perpendicular, OTF_WALL_PERPENDICULAR, radius_um, height_um));
