@@ -61,9 +61,10 @@ void print_report(const std::vector<Row>& rows, bool json) {
     }
     std::size_t width = 0;
     for (const Row& r : rows) width = std::max(width, r.label.size());
-    for (const Row& r : rows)
-        std::printf("%-*s  %12.6g  %s\n", static_cast<int>(width), r.label.c_str(), r.value,
-                    r.unit.c_str());
+    for (const Row& r : rows) {
+        std::printf("%-*s  %12.6g", static_cast<int>(width), r.label.c_str(), r.value);
+        std::printf(r.unit.empty() ? "\n" : "  %s\n", r.unit.c_str());
+    }
 }
 
 void check(int status) {
