@@ -1,5 +1,5 @@
 # Command-line tools. They use libotforce only through its public C API, like any lab's code.
-add_library(otf_cli STATIC cli/cli.cpp)
+add_library(otf_cli STATIC cli/cli.cpp cli/progress.cpp)
 target_include_directories(otf_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(otf_cli PUBLIC otforce::otforce)
 
