@@ -1,4 +1,6 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CCD REQUIRED IMPORTED_TARGET ccd)
 
 configure_file(include/otforce/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/include/otforce/version.h @ONLY)
@@ -7,9 +9,17 @@ add_library(otforce SHARED
   src/core/error.cpp
   src/frames/frames.cpp
   src/physics/hydrodynamics.cpp
+  src/scene/obstacle.cpp
+  src/scene/grid.cpp
+  src/scene/scene.cpp
+  src/guidance/guidance.cpp
+  src/guidance/governor.cpp
+  src/guidance/planner.cpp
   src/capi/common.cpp
   src/capi/frames.cpp
-  src/capi/physics.cpp)
+  src/capi/physics.cpp
+  src/capi/scene.cpp
+  src/capi/guidance.cpp)
 add_library(otforce::otforce ALIAS otforce)
 
 target_include_directories(otforce
@@ -19,7 +29,7 @@ target_include_directories(otforce
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE src)
 target_compile_definitions(otforce PRIVATE OTF_BUILDING)
-target_link_libraries(otforce PRIVATE Eigen3::Eigen)
+target_link_libraries(otforce PRIVATE Eigen3::Eigen PkgConfig::CCD)
 
 set(OTF_VERSION_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/otforce.map)
 target_link_options(otforce PRIVATE

@@ -8,5 +8,9 @@
 #include "otforce/common.h"
 #include "otforce/frames.h"
 #include "otforce/physics.h"
+#include "otforce/scene.h"
+#include "otforce/guidance.h"
+#include "otforce/governor.h"
+#include "otforce/planner.h"
 
 #endif /* OTFORCE_OTFORCE_H */

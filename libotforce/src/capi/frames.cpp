@@ -2,6 +2,7 @@
 #include <cstdint>
 
 #include "capi/guard.hpp"
+#include "capi/handles.hpp"
 #include "frames/frames.hpp"
 #include "otforce/frames.h"
 
@@ -20,6 +21,8 @@ const otf::HandleError* error_of(const otf_frames* handle) {
 }
 
 }  // namespace
+
+const otf::Frames& otf::capi::frames_of(const otf_frames* frames) { return frames->frames; }
 
 extern "C" {
 

@@ -2,6 +2,7 @@
 // code, a thread-local message and, for calls on a handle, the handle's message.
 #pragma once
 
+#include <Eigen/Core>
 #include <exception>
 #include <new>
 
@@ -31,6 +32,13 @@ int guard(const char* function, const HandleError* handle_error, Body&& body) no
     } catch (...) {
         return fail(handle_error, function, OTF_E_INTERNAL, "unknown exception");
     }
+}
+
+// Writes a vector to a caller's xyz array.
+inline void put_xyz(double* out, const Eigen::Vector3d& v) {
+    out[0] = v.x();
+    out[1] = v.y();
+    out[2] = v.z();
 }
 
 // A required pointer argument.

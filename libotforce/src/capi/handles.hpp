@@ -1,0 +1,14 @@
+// What one capi file needs of another's handle: the internal object behind it.
+#pragma once
+
+#include "frames/frames.hpp"
+#include "otforce/frames.h"
+#include "otforce/scene.h"
+#include "scene/scene.hpp"
+
+namespace otf::capi {
+
+Scene& scene_of(const otf_scene* scene);
+const Frames& frames_of(const otf_frames* frames);
+
+}  // namespace otf::capi
