@@ -1,6 +1,4 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(CCD REQUIRED IMPORTED_TARGET ccd)
 
 configure_file(include/otforce/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/include/otforce/version.h @ONLY)
@@ -29,7 +27,7 @@ target_include_directories(otforce
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE src)
 target_compile_definitions(otforce PRIVATE OTF_BUILDING)
-target_link_libraries(otforce PRIVATE Eigen3::Eigen PkgConfig::CCD)
+target_link_libraries(otforce PRIVATE Eigen3::Eigen)
 
 set(OTF_VERSION_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/otforce.map)
 target_link_options(otforce PRIVATE

@@ -2,6 +2,7 @@
 # Labels: unit, abi, install, tools (ctest -L abi runs one group).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CHECK REQUIRED IMPORTED_TARGET check)
+pkg_check_modules(CCD REQUIRED IMPORTED_TARGET ccd)  # an oracle for the contact geometry
 find_package(Threads REQUIRED)
 
 set(OTF_PUBLIC_INCLUDE ${PROJECT_SOURCE_DIR}/libotforce/include)
@@ -80,3 +81,9 @@ otf_tool_test(calibrate_hot_water 3 "0 to 100 C" ${CALIBRATE} viscosity --temper
 otf_tool_test(calibrate_nan 3 "must be finite" ${CALIBRATE} viscosity --temperature-c nan)
 otf_tool_test(calibrate_negative_radius 3 "radius_um is -1" ${CALIBRATE} limits --radius-um -1)
 otf_tool_test(calibrate_bad_pixel 3 "pixel_size_um is 0" ${CALIBRATE} limits --pixel-size-um 0)
+
+otf_check_test(test_guidance unit unit/test_guidance.c)
+otf_check_test(test_scene unit unit/test_scene.c)
+target_link_libraries(test_scene PRIVATE PkgConfig::CCD)
+otf_check_test(test_governor unit unit/test_governor.c)
+otf_check_test(test_planner unit unit/test_planner.c)

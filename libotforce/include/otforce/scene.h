@@ -93,10 +93,9 @@ OTF_API int otf_scene_commit(otf_scene *scene);
 OTF_API int otf_scene_binding_sites(double *out_xyz_um, size_t capacity, size_t *out_count,
                                     const otf_scene *scene);
 
-/* The committed objects that a sphere of radius_um centred at center_um touches or
- * penetrates (the trapped sphere excluded): their ids, the penetration depths (um, >= 0)
- * and the unit normals pointing from each object toward the sphere (xyz). Sphere pairs
- * take an exact path; other shapes go through libccd. */
+/* The committed objects that a sphere of radius_um centred at center_um penetrates (the
+ * trapped sphere excluded): their ids, the penetration depths (um, > 0) and the unit
+ * normals pointing from each object toward the sphere (xyz). Exact for every shape. */
 OTF_API int otf_scene_contacts(int32_t *out_ids, double *out_depth_um, double *out_normal_xyz,
                                size_t capacity, size_t *out_count, const otf_scene *scene,
                                const double center_um[3], double radius_um);

@@ -118,7 +118,9 @@ FieldSample Guidance::field_of(const SceneSnapshot& scene, const Eigen::Vector3d
         const double contact_um = r_t + o.radius_um;
         Proximity near;
         if (!proximity(o, p_um, factor * contact_um, &near)) return;
-        const double g_mm = near.core_distance_um * mm_per_um_;
+        // Inside a box (g < 0) the field holds at its contact value, pointing out through
+        // the nearest face.
+        const double g_mm = std::max(0.0, near.core_distance_um) * mm_per_um_;
         const double r_mm = factor * contact_um * mm_per_um_;
         const kernels::Radial push =
             options_.obstacle_kernel == OTF_OBSTACLE_FIRAS

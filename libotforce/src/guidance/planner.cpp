@@ -54,6 +54,7 @@ public:
         if (!scene_.has_trapped) throw Error(OTF_E_INVALID_ARG, "the committed scene has no trapped sphere");
         if (!scene_.has_goal) throw Error(OTF_E_INVALID_ARG, "the committed scene has no goal");
         r_t_ = scene_.trapped_radius_um;
+        clearance_um_ = 0.02 * r_t_;
     }
 
     Plan run(const Eigen::Vector3d& start_um) {
@@ -100,31 +101,35 @@ private:
         return guidance_.field_of(scene_, p).potential_N_mm;
     }
 
-    // Whether a sphere of the trapped radius at p touches nothing; *normal gets the
-    // outward normal of one object it touches.
-    bool free_at(const Eigen::Vector3d& p, Eigen::Vector3d* normal = nullptr) const {
+    // Whether a sphere of the trapped radius at p keeps clearance_um from everything. If
+    // not, *normal and *depth describe one object it comes too near. The clearance covers
+    // the chords the polyline cuts across curved surfaces between vertices.
+    bool free_at(const Eigen::Vector3d& p, Eigen::Vector3d* normal = nullptr,
+                 double* depth = nullptr) const {
         bool free = true;
         scene_.grid.visit(p, r_t_ + scene_.max_obstacle_radius_um, [&](std::uint32_t i) {
             const Obstacle& o = scene_.obstacles[i];
             Proximity near;
-            if (free && proximity(o, p, r_t_ + o.radius_um, &near)) {
+            const double keep_um = r_t_ + o.radius_um + clearance_um_;
+            if (free && proximity(o, p, keep_um, &near)) {
                 free = false;
                 if (normal) *normal = near.away;
+                if (depth) *depth = keep_um - near.core_distance_um;
             }
         });
         return free;
     }
 
-    // The step from p, slid along whatever it would touch; false if nothing of it is left.
-    bool slide(const Eigen::Vector3d& p, Eigen::Vector3d move, Eigen::Vector3d* q) const {
+    // The step from p, its end lifted out onto the surface of whatever it would penetrate:
+    // the sphere slides along obstacles instead of entering them. False if nothing of the
+    // step is left, or it is wedged between objects.
+    bool slide(const Eigen::Vector3d& p, const Eigen::Vector3d& move, Eigen::Vector3d* q) const {
+        *q = p + move;
         for (int attempt = 0; attempt < 4; ++attempt) {
             Eigen::Vector3d normal;
-            *q = p + move;
-            if (free_at(*q, &normal)) return true;
-            const double into = move.dot(normal);
-            if (into >= 0) return false;  // touching, yet moving away: a corner; give up
-            move -= into * normal;
-            if (move.norm() < options_.min_step_um) return false;
+            double depth = 0;
+            if (free_at(*q, &normal, &depth)) return (*q - p).norm() >= options_.min_step_um;
+            *q += (depth + 1e-9 * r_t_) * normal;
         }
         return false;
     }
@@ -213,6 +218,7 @@ private:
     const SceneSnapshot& scene_;
     const otf_plan_options& options_;
     double r_t_ = 0;
+    double clearance_um_ = 0;
 };
 
 void validate(const otf_plan_options& o) {

@@ -1,9 +1,7 @@
 #include "scene/obstacle.hpp"
 
-#include <ccd/ccd.h>
-#include <ccd/vec3.h>
-
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 namespace otf {
@@ -38,80 +36,67 @@ void Obstacle::move_to(const Eigen::Vector3d& centre_um) {
 
 namespace {
 
-// libccd support functions: the point of each convex object farthest along `dir`.
-struct Ball {
-    Eigen::Vector3d centre;
-    double radius;
-};
-
-Eigen::Vector3d unit(const ccd_vec3_t* dir) {
-    Eigen::Vector3d d(ccdVec3X(dir), ccdVec3Y(dir), ccdVec3Z(dir));
-    const double n = d.norm();
-    return n > 0 ? Eigen::Vector3d(d / n) : Eigen::Vector3d::UnitX();
+// Any unit vector perpendicular to `axis` (a unit vector).
+Eigen::Vector3d perpendicular(const Eigen::Vector3d& axis) {
+    const Eigen::Vector3d other = std::abs(axis.x()) < 0.9 ? Eigen::Vector3d::UnitX()
+                                                           : Eigen::Vector3d::UnitY();
+    return axis.cross(other).normalized();
 }
 
-void put(ccd_vec3_t* out, const Eigen::Vector3d& v) { ccdVec3Set(out, v.x(), v.y(), v.z()); }
-
-void ball_support(const void* object, const ccd_vec3_t* dir, ccd_vec3_t* out) {
-    const Ball* ball = static_cast<const Ball*>(object);
-    put(out, ball->centre + ball->radius * unit(dir));
-}
-
-void obstacle_support(const void* object, const ccd_vec3_t* dir, ccd_vec3_t* out) {
-    const Obstacle* o = static_cast<const Obstacle*>(object);
-    const Eigen::Vector3d d = unit(dir);
-    Eigen::Vector3d core;
-    if (o->shape == OTF_SHAPE_CAPSULE) {
-        core = (o->b_um - o->a_um).dot(d) > 0 ? o->b_um : o->a_um;
-    } else if (o->shape == OTF_SHAPE_BOX) {
-        core = o->a_um + o->b_um.cwiseProduct(Eigen::Vector3d(d.x() >= 0 ? 1 : -1,
-                                                              d.y() >= 0 ? 1 : -1,
-                                                              d.z() >= 0 ? 1 : -1));
-    } else {
-        core = o->a_um;
-    }
-    put(out, core + o->radius_um * d);
-}
-
-void ball_centre(const void* object, ccd_vec3_t* out) {
-    put(out, static_cast<const Ball*>(object)->centre);
-}
-
-void obstacle_centre(const void* object, ccd_vec3_t* out) {
-    put(out, static_cast<const Obstacle*>(object)->centre_um());
+// The nearest point of segment a..b to p.
+Eigen::Vector3d nearest_on_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                   const Eigen::Vector3d& p) {
+    const Eigen::Vector3d ab = b - a;
+    const double length2 = ab.squaredNorm();
+    const double t = length2 > 0 ? std::clamp((p - a).dot(ab) / length2, 0.0, 1.0) : 0.0;
+    return a + t * ab;
 }
 
 }  // namespace
 
 bool proximity(const Obstacle& obstacle, const Eigen::Vector3d& p, double reach_um,
                Proximity* out) {
-    if (obstacle.shape == OTF_SHAPE_SPHERE) {
-        const Eigen::Vector3d offset = p - obstacle.a_um;
-        const double g = offset.norm();
-        if (!(g < reach_um)) return false;
-        out->core_distance_um = g;
-        // At coincident centres any direction is as good; x keeps the force finite.
-        out->away = g > 0 ? Eigen::Vector3d(offset / g) : Eigen::Vector3d::UnitX();
+    if (obstacle.shape == OTF_SHAPE_BOX) {
+        const Eigen::Vector3d lo = obstacle.a_um - obstacle.b_um, hi = obstacle.a_um + obstacle.b_um;
+        const Eigen::Vector3d nearest = p.cwiseMax(lo).cwiseMin(hi);
+        const Eigen::Vector3d offset = p - nearest;
+        const double outside = offset.norm();
+        if (outside > 0) {
+            if (!(outside < reach_um)) return false;
+            out->core_distance_um = outside;
+            out->away = offset / outside;
+            return true;
+        }
+        // Inside: the way out is through the nearest face.
+        const Eigen::Vector3d to_lo = p - lo, to_hi = hi - p;
+        Eigen::Index axis_lo, axis_hi;
+        const double d_lo = to_lo.minCoeff(&axis_lo), d_hi = to_hi.minCoeff(&axis_hi);
+        out->away = Eigen::Vector3d::Zero();
+        if (d_lo < d_hi) {
+            out->core_distance_um = -d_lo;
+            out->away[axis_lo] = -1.0;
+        } else {
+            out->core_distance_um = -d_hi;
+            out->away[axis_hi] = 1.0;
+        }
         return true;
     }
-    // The ball of radius reach - r_o about p overlaps the object exactly when the core is
-    // nearer than reach; MPR's depth then gives the distance: g = reach - depth.
-    const Ball ball{p, reach_um - obstacle.radius_um};
-    if (!(ball.radius > 0)) return false;
-    ccd_t ccd;
-    CCD_INIT(&ccd);
-    ccd.support1 = obstacle_support;
-    ccd.support2 = ball_support;
-    ccd.center1 = obstacle_centre;
-    ccd.center2 = ball_centre;
-    ccd.max_iterations = 100;
-    ccd.mpr_tolerance = 1e-9 * reach_um;
-    ccd_real_t depth = 0;
-    ccd_vec3_t dir, pos;
-    if (ccdMPRPenetration(&obstacle, &ball, &ccd, &depth, &dir, &pos) != 0) return false;
-    // dir is the direction to translate the ball (obj2) out of the object: away from it.
-    out->core_distance_um = std::max(0.0, reach_um - depth);
-    out->away = unit(&dir);
+    const Eigen::Vector3d core = obstacle.shape == OTF_SHAPE_CAPSULE
+                                     ? nearest_on_segment(obstacle.a_um, obstacle.b_um, p)
+                                     : obstacle.a_um;
+    const Eigen::Vector3d offset = p - core;
+    const double g = offset.norm();
+    if (!(g < reach_um)) return false;
+    out->core_distance_um = g;
+    if (g > 0) {
+        out->away = offset / g;
+    } else {
+        // On the core itself any direction off it is as good; keep the force finite.
+        const Eigen::Vector3d axis = obstacle.b_um - obstacle.a_um;
+        out->away = obstacle.shape == OTF_SHAPE_CAPSULE && axis.norm() > 0
+                        ? perpendicular(axis.normalized())
+                        : Eigen::Vector3d::UnitX();
+    }
     return true;
 }
 

@@ -29,13 +29,16 @@ struct Obstacle {
 };
 
 struct Proximity {
-    double core_distance_um;  // g: from the query centre to the core; 0 inside the core
-    Eigen::Vector3d away;     // unit vector from the object toward the query centre
+    // g: from the query centre to the core, signed: below 0 inside a box, by the depth to
+    // its nearest face.
+    double core_distance_um;
+    Eigen::Vector3d away;  // unit vector from the object toward the query centre
 };
 
 // For a query centre p: if the core is nearer than reach_um, fills *out and returns true.
-// Spheres take an exact path; capsules and boxes go through libccd's MPR penetration of a
-// ball of radius reach_um - radius_um about p into the object.
+// Exact closed forms for all three cores. libccd 2.1 was measured for this: its MPR and
+// EPA penetration depths of a ball into a box came out up to 1.4 and 2.0 um wrong, so it
+// serves the tests as an independent intersection oracle instead.
 bool proximity(const Obstacle& obstacle, const Eigen::Vector3d& p, double reach_um,
                Proximity* out);
 
