@@ -87,3 +87,8 @@ otf_check_test(test_scene unit unit/test_scene.c)
 target_link_libraries(test_scene PRIVATE PkgConfig::CCD)
 otf_check_test(test_governor unit unit/test_governor.c)
 otf_check_test(test_planner unit unit/test_planner.c)
+
+# The guidance benchmark runs (briefly) and prints its JSON; timing is not judged here.
+otf_tool_test(bench_guidance_quick 0 "\"benchmark\": \"guidance_tick\".*\"obstacles\": 1000"
+              $<TARGET_FILE:otf-bench-guidance> --quick)
+otf_tool_test(bench_guidance_usage 2 "unknown option" $<TARGET_FILE:otf-bench-guidance> --fast)

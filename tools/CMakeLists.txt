@@ -7,3 +7,6 @@ add_executable(otf-calibrate otf-calibrate/main.cpp)
 target_link_libraries(otf-calibrate PRIVATE otf_cli)
 
 install(TARGETS otf-calibrate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+add_executable(otf-bench-guidance otf-bench-guidance/main.cpp)
+target_link_libraries(otf-bench-guidance PRIVATE otf_cli)

@@ -13,7 +13,7 @@
 static inline otf_scene *otf_test_scene_with_trapped(double radius_um) {
     otf_scene *scene = NULL;
     const double origin[3] = {0, 0, 0};
-    OTF_ASSERT_OK(otf_scene_new(&scene));
+    OTF_ASSERT_OK(otf_scene_new(&scene, NULL));
     OTF_ASSERT_OK(otf_scene_add_sphere(scene, OTF_TEST_TRAPPED_ID, OTF_ROLE_MOBILE, origin, radius_um));
     OTF_ASSERT_OK(otf_scene_set_trapped(scene, OTF_TEST_TRAPPED_ID));
     OTF_ASSERT_OK(otf_scene_commit(scene));

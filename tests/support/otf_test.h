@@ -46,6 +46,13 @@ static inline double otf_test_uniform(otf_test_rng *rng, double lo, double hi) {
                       otf_status_, otf_strerror(otf_status_), otf_last_error());        \
     } while (0)
 
+/* ck_assert_msg for loops of a million iterations: Check's own macros report every passing
+ * assertion to the runner process, which would dominate the run time. */
+#define OTF_REQUIRE(condition, ...)                 \
+    do {                                            \
+        if (!(condition)) ck_abort_msg(__VA_ARGS__); \
+    } while (0)
+
 /* Runs a suite and turns its result into an exit code. */
 static inline int otf_test_run(Suite *suite) {
     SRunner *runner = srunner_create(suite);

@@ -29,12 +29,12 @@ START_TEST(never_too_fast_never_outside) {
             outside = outside || target[i] < 0 || target[i] > 80;
         }
         if (k % 1000 == 0) dt = otf_test_uniform(&rng, 0.01, 10); /* a late tick */
-        OTF_ASSERT_OK(otf_governor_step(after, &flags, gov, target, dt));
-        ck_assert_msg(distance3(after, before) <= 42.4 * fmin(dt, 0.01) * (1 + 1e-12) + 1e-12,
-                      "moved %g um in %g s", distance3(after, before), dt);
-        for (i = 0; i < 3; ++i) ck_assert(after[i] >= 0 && after[i] <= 80);
-        ck_assert(((flags & OTF_GOVERNOR_TRAVEL_CLAMPED) != 0) == outside);
-        ck_assert(((flags & OTF_GOVERNOR_DT_CLAMPED) != 0) == (dt > 0.01));
+        OTF_REQUIRE(otf_governor_step(after, &flags, gov, target, dt) == OTF_OK, "%s", otf_last_error());
+        OTF_REQUIRE(distance3(after, before) <= 42.4 * fmin(dt, 0.01) * (1 + 1e-12) + 1e-12,
+                    "moved %g um in %g s", distance3(after, before), dt);
+        for (i = 0; i < 3; ++i) OTF_REQUIRE(after[i] >= 0 && after[i] <= 80, "left the travel: %g", after[i]);
+        OTF_REQUIRE(((flags & OTF_GOVERNOR_TRAVEL_CLAMPED) != 0) == outside, "travel flag wrong at step %ld", k);
+        OTF_REQUIRE(((flags & OTF_GOVERNOR_DT_CLAMPED) != 0) == (dt > 0.01), "dt flag wrong at step %ld", k);
         memcpy(before, after, sizeof before);
     }
     otf_governor_free(gov);

@@ -277,7 +277,7 @@ START_TEST(force_is_saturated_and_finite) {
     otf_guidance *g[2];
     otf_guidance_options opts;
     const double specials[6] = {NAN, INFINITY, -INFINITY, 1e300, -1e300, 1e7};
-    long k;
+    long k, saturated = 0;
     int i;
     const double c[3] = {14, 1, 2};
     OTF_ASSERT_OK(otf_scene_add_sphere(scene, 3, OTF_ROLE_OBSTACLE, c, 1.6));
@@ -304,15 +304,16 @@ START_TEST(force_is_saturated_and_finite) {
         if ((pick & 63) == 2) { t = specials[(pick >> 6) % 3]; bad = 1; }
         otf_test_forces_init(&out);
         status = otf_guidance_evaluate(&out, g[k & 1], p, v, t);
-        ck_assert_msg(isfinite(out.total_N[0]) && isfinite(out.total_N[1]) && isfinite(out.total_N[2]),
-                      "non-finite force at tick %ld", k);
-        ck_assert_msg(otf_test_norm(out.total_N) <= 2.0 * (1 + 1e-12), "|F| = %g at tick %ld",
-                      otf_test_norm(out.total_N), k);
-        if (status != OTF_OK) {
-            ck_assert(out.flags == OTF_GUIDANCE_ZEROED && otf_test_norm(out.total_N) == 0);
-            ck_assert(bad);
-        }
+        OTF_REQUIRE(isfinite(out.total_N[0]) && isfinite(out.total_N[1]) && isfinite(out.total_N[2]),
+                    "non-finite force at tick %ld", k);
+        OTF_REQUIRE(otf_test_norm(out.total_N) <= 2.0 * (1 + 1e-12), "|F| = %g at tick %ld",
+                    otf_test_norm(out.total_N), k);
+        OTF_REQUIRE(status == OTF_OK || (bad && out.flags == OTF_GUIDANCE_ZEROED &&
+                                          otf_test_norm(out.total_N) == 0),
+                    "tick %ld: status %d for %s input, flags %u", k, status, bad ? "bad" : "good", out.flags);
+        saturated += (out.flags & OTF_GUIDANCE_SATURATED) != 0;
     }
+    ck_assert_int_gt(saturated, 1000); /* the cap was exercised, not just never reached */
     otf_guidance_free(g[0]);
     otf_guidance_free(g[1]);
     otf_scene_free(scene);

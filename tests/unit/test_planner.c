@@ -40,7 +40,7 @@ START_TEST(experiment_one_scene_is_solved) {
     otf_scene *scene = NULL;
     const double anchor[3] = {50, 50, 2};
     int k;
-    OTF_ASSERT_OK(otf_scene_new(&scene));
+    OTF_ASSERT_OK(otf_scene_new(&scene, NULL));
     OTF_ASSERT_OK(otf_scene_add_sphere(scene, 100, OTF_ROLE_ANCHOR, anchor, 2.0));
     for (k = 0; k < 4; ++k) {
         const double c[3] = {corners[k][0], corners[k][1], 2};
@@ -90,7 +90,7 @@ static otf_scene *cup_scene(void) {
     otf_scene *scene = NULL;
     const double trapped[3] = {0, 0, 2}, goal[3] = {45, 0, 2};
     int k;
-    OTF_ASSERT_OK(otf_scene_new(&scene));
+    OTF_ASSERT_OK(otf_scene_new(&scene, NULL));
     OTF_ASSERT_OK(otf_scene_add_sphere(scene, 1, OTF_ROLE_MOBILE, trapped, 2.0));
     OTF_ASSERT_OK(otf_scene_set_trapped(scene, 1));
     for (k = 0; k <= 12; ++k) {

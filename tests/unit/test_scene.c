@@ -91,6 +91,61 @@ START_TEST(haptic_reader_beside_camera_writer) {
 }
 END_TEST
 
+/* The grid only skips objects that cannot reach: over random scenes of spheres, capsules
+ * and walls, a grid scene and an unindexed one give the same field everywhere. */
+START_TEST(grid_gives_the_unindexed_field) {
+    otf_test_rng rng = {25};
+    int trial, k;
+    for (trial = 0; trial < 20; ++trial) {
+        otf_scene *scene[2];
+        otf_guidance *g[2];
+        otf_scene_options opts;
+        int which, i;
+        const int count = 10 + (int)(otf_test_next(&rng) % 400);
+        for (which = 0; which < 2; ++which) {
+            otf_test_rng same = rng; /* both scenes get the same objects */
+            const double origin[3] = {0, 0, 0};
+            OTF_ASSERT_OK(otf_scene_options_init(&opts, sizeof opts));
+            opts.spatial_index = which ? OTF_INDEX_NONE : OTF_INDEX_GRID;
+            OTF_ASSERT_OK(otf_scene_new(&scene[which], &opts));
+            OTF_ASSERT_OK(otf_scene_add_sphere(scene[which], 1, OTF_ROLE_MOBILE, origin, 1.75));
+            OTF_ASSERT_OK(otf_scene_set_trapped(scene[which], 1));
+            for (i = 0; i < count; ++i) {
+                const double c[3] = {otf_test_uniform(&same, -60, 60), otf_test_uniform(&same, -60, 60),
+                                     otf_test_uniform(&same, 0, 4)};
+                const double d[3] = {c[0] + otf_test_uniform(&same, -30, 30), c[1], c[2]};
+                const double half[3] = {otf_test_uniform(&same, 0.5, 40), 1, 1};
+                const uint64_t kind = otf_test_next(&same) % 20;
+                if (kind == 0) OTF_ASSERT_OK(otf_scene_add_capsule(scene[which], 10 + i, c, d, 0.5));
+                else if (kind == 1) OTF_ASSERT_OK(otf_scene_add_box(scene[which], 10 + i, c, half));
+                else OTF_ASSERT_OK(otf_scene_add_sphere(scene[which], 10 + i, OTF_ROLE_OBSTACLE, c,
+                                                        otf_test_uniform(&same, 0.5, 3)));
+            }
+            OTF_ASSERT_OK(otf_scene_commit(scene[which]));
+            g[which] = otf_test_guidance(scene[which], NULL);
+            if (which) rng = same;
+        }
+        for (k = 0; k < 2000; ++k) {
+            const double p[3] = {otf_test_uniform(&rng, -80, 80), otf_test_uniform(&rng, -80, 80),
+                                 otf_test_uniform(&rng, -2, 6)};
+            double f0[3], f1[3], u0, u1;
+            field_at(g[0], p, f0, &u0);
+            field_at(g[1], p, f1, &u1);
+            /* The same terms, summed in another order. */
+            const double tol = 1e-12 * (otf_test_norm(f1) + 1e-3);
+            OTF_REQUIRE(fabs(f0[0] - f1[0]) <= tol && fabs(f0[1] - f1[1]) <= tol &&
+                            fabs(f0[2] - f1[2]) <= tol && fabs(u0 - u1) <= 1e-12 * (u1 + 1e-3),
+                        "grid (%.17g %g %g) vs every object (%.17g %g %g) at (%g %g %g)", f0[0], f0[1], f0[2],
+                        f1[0], f1[1], f1[2], p[0], p[1], p[2]);
+        }
+        for (which = 0; which < 2; ++which) {
+            otf_guidance_free(g[which]);
+            otf_scene_free(scene[which]);
+        }
+    }
+}
+END_TEST
+
 /* A capsule of zero length is a sphere: its own path must give the sphere's field. */
 START_TEST(degenerate_capsule_matches_sphere) {
     otf_test_rng rng = {22};
@@ -212,7 +267,7 @@ START_TEST(contacts_agree_with_libccd) {
         }
         shape.r = shape.kind == 1 ? otf_test_uniform(&rng, 0.2, 1.5) : 0;
         ball.r = otf_test_uniform(&rng, 0.5, 2);
-        OTF_ASSERT_OK(otf_scene_new(&scene));
+        OTF_ASSERT_OK(otf_scene_new(&scene, NULL));
         if (shape.kind == 1) OTF_ASSERT_OK(otf_scene_add_capsule(scene, 1, shape.a, shape.b, shape.r));
         else OTF_ASSERT_OK(otf_scene_add_box(scene, 1, shape.a, shape.b));
         OTF_ASSERT_OK(otf_scene_commit(scene));
@@ -307,7 +362,15 @@ START_TEST(bad_scene_input_is_refused) {
         ck_assert_ptr_nonnull(strstr(message, "binding"));
     }
     OTF_ASSERT_FAILS(otf_scene_commit(NULL), OTF_E_NULL, "scene");
-    OTF_ASSERT_FAILS(otf_scene_new(NULL), OTF_E_NULL, "out");
+    OTF_ASSERT_FAILS(otf_scene_new(NULL, NULL), OTF_E_NULL, "out");
+    {
+        otf_scene_options opts;
+        otf_scene *other = NULL;
+        OTF_ASSERT_OK(otf_scene_options_init(&opts, sizeof opts));
+        opts.spatial_index = 3;
+        OTF_ASSERT_FAILS(otf_scene_new(&other, &opts), OTF_E_INVALID_ARG, "spatial_index");
+        ck_assert_ptr_null(other);
+    }
     ck_assert_int_eq(otf_scene_last_error_copy(NULL, 0, NULL), OTF_E_NULL);
     otf_scene_free(NULL);
     otf_scene_free(scene);
@@ -321,7 +384,7 @@ START_TEST(bad_guidance_input_is_refused) {
     otf_guidance_options opts;
     otf_guidance_forces out;
     const double p[3] = {0, 0, 0}, v[3] = {0, 0, 0}, nan3[3] = {NAN, 0, 0};
-    OTF_ASSERT_OK(otf_scene_new(&empty));
+    OTF_ASSERT_OK(otf_scene_new(&empty, NULL));
     OTF_ASSERT_OK(otf_frames_new(&frames, NULL));
     OTF_ASSERT_FAILS(otf_guidance_new(&g, NULL, frames, NULL), OTF_E_NULL, "scene");
     OTF_ASSERT_FAILS(otf_guidance_new(&g, empty, NULL, NULL), OTF_E_NULL, "frames");
@@ -374,6 +437,7 @@ int main(void) {
     tcase_set_timeout(tc, 60);
     tcase_add_test(tc, edits_take_effect_at_commit);
     tcase_add_test(tc, haptic_reader_beside_camera_writer);
+    tcase_add_test(tc, grid_gives_the_unindexed_field);
     tcase_add_test(tc, degenerate_capsule_matches_sphere);
     tcase_add_test(tc, box_field_matches_point_box_distance);
     tcase_add_test(tc, contacts_agree_with_libccd);

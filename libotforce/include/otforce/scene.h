@@ -40,10 +40,25 @@ typedef enum otf_shape {
     OTF_SHAPE_BOX = 2      /* axis-aligned: walls, the coverslip edge */
 } otf_shape;
 
+/* How a tick finds the objects near the trapped sphere. */
+typedef enum otf_spatial_index {
+    OTF_INDEX_GRID = 0, /* a uniform grid over the coverslip plane: cost per tick almost
+                           independent of the scene's size (default) */
+    OTF_INDEX_NONE = 1  /* every tick visits every object: the reference the grid is
+                           measured against */
+} otf_spatial_index;
+
+typedef struct otf_scene_options {
+    uint32_t struct_size;
+    int32_t spatial_index; /* otf_spatial_index; default OTF_INDEX_GRID */
+} otf_scene_options;
+
 typedef struct otf_scene otf_scene;
 
-/* An empty scene with an empty committed snapshot. */
-OTF_API int otf_scene_new(otf_scene **out);
+OTF_API int otf_scene_options_init(otf_scene_options *opts, uint32_t struct_size);
+
+/* An empty scene with an empty committed snapshot; opts may be NULL for the defaults. */
+OTF_API int otf_scene_new(otf_scene **out, const otf_scene_options *opts);
 OTF_API void otf_scene_free(otf_scene *scene);
 
 /* Adds a sphere. role is an otf_role other than OTF_ROLE_TRAPPED; ids are unique within

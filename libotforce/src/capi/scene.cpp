@@ -7,6 +7,7 @@
 #include "scene/scene.hpp"
 
 struct otf_scene {
+    explicit otf_scene(const otf_scene_options& options) : scene(options) {}
     otf::Scene scene;
     otf::HandleError error;
 };
@@ -40,10 +41,20 @@ otf::Scene& otf::capi::scene_of(const otf_scene* scene) {
 
 extern "C" {
 
-OTF_API int otf_scene_new(otf_scene** out) {
+constexpr const char* scene_options_name = "otf_scene_options";
+
+OTF_API int otf_scene_options_init(otf_scene_options* opts, uint32_t struct_size) {
+    return otf::capi::guard(__func__, nullptr, [&] {
+        otf::write_options(scene_options_name, otf::capi::require("opts", opts), struct_size,
+                           otf::Scene::defaults(), otf::Scene::fields());
+    });
+}
+
+OTF_API int otf_scene_new(otf_scene** out, const otf_scene_options* opts) {
     return otf::capi::guard(__func__, nullptr, [&] {
         otf::capi::require("out", out);
-        *out = new otf_scene();
+        *out = new otf_scene(otf::read_options(scene_options_name, opts, otf::Scene::defaults(),
+                                               otf::Scene::fields()));
     });
 }
 

@@ -23,7 +23,28 @@ Eigen::Vector3d require_point(const char* name, const double* xyz) {
     return p;
 }
 
-Scene::Scene() : store_(std::make_shared<Store>(std::make_unique<const SceneSnapshot>())) {}
+otf_scene_options Scene::defaults() {
+    otf_scene_options o{};
+    o.struct_size = sizeof o;
+    o.spatial_index = OTF_INDEX_GRID;
+    return o;
+}
+
+const std::array<FieldSpan, 2>& Scene::fields() {
+    static const std::array<FieldSpan, 2> table = {
+        OTF_FIELD(otf_scene_options, struct_size),
+        OTF_FIELD(otf_scene_options, spatial_index),
+    };
+    return table;
+}
+
+Scene::Scene(const otf_scene_options& options)
+    : options_(options),
+      store_(std::make_shared<Store>(std::make_unique<const SceneSnapshot>())) {
+    if (options.spatial_index != OTF_INDEX_GRID && options.spatial_index != OTF_INDEX_NONE)
+        throw Error(OTF_E_INVALID_ARG, "spatial_index is " + std::to_string(options.spatial_index) +
+                                           "; it must be an otf_spatial_index");
+}
 
 Obstacle& Scene::find(std::int32_t id) {
     const auto it = index_of_.find(id);
@@ -139,7 +160,9 @@ void Scene::commit() {
     }
     // One cell spans an influence radius at the paper's factor of 1.2 (SPEC section 3), so
     // a tick visits about 3 x 3 cells.
-    const double cell_um = 1.2 * (next->trapped_radius_um + next->max_obstacle_radius_um);
+    const double cell_um = options_.spatial_index == OTF_INDEX_NONE
+                               ? HUGE_VAL  // one cell holding everything
+                               : 1.2 * (next->trapped_radius_um + next->max_obstacle_radius_um);
     next->grid.build(next->obstacles, std::max(cell_um, 0.1));
     store_->publish(std::move(next));
 }

@@ -3,12 +3,14 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <mutex>
 #include <unordered_map>
 #include <vector>
 
+#include "core/options.hpp"
 #include "scene/grid.hpp"
 #include "scene/obstacle.hpp"
 #include "scene/snapshot_store.hpp"
@@ -43,7 +45,10 @@ class Scene {
 public:
     using Store = SnapshotStore<SceneSnapshot>;
 
-    Scene();
+    static otf_scene_options defaults();
+    static const std::array<FieldSpan, 2>& fields();
+
+    explicit Scene(const otf_scene_options& options);
 
     void add(const Obstacle& object);
     void move(std::int32_t id, const Eigen::Vector3d& centre_um);
@@ -62,6 +67,7 @@ public:
 private:
     Obstacle& find(std::int32_t id);  // throws for an unknown id
 
+    otf_scene_options options_;
     std::mutex mutex_;  // serialises writers
     std::vector<Obstacle> objects_;
     std::unordered_map<std::int32_t, std::size_t> index_of_;
