@@ -76,8 +76,9 @@ typedef struct otf_guidance_options {
     double alpha_N_per_mm;                /* goal gain; paper: 0.007 */
     double beta_mm2_per_N;                /* obstacle gain; paper: 1200 */
     double influence_factor;              /* radius of influence / contact distance; 1.2 */
-    double firas_eta_N_mm3;               /* FIRAS gain; 0.009 (equals the cubic kernel
-                                             halfway through the band for paper spheres) */
+    double firas_eta_N_mm3;               /* FIRAS gain; 0.009: equal to the cubic kernel
+                                             halfway through the band of a 3.69 um anchor
+                                             and a 3.5 um mobile sphere */
     double fixture_stiffness_N_per_mm;    /* paper: 0.2 */
     double fixture_activation_factor;     /* paper: 1.2 */
     double damping_N_s_per_mm;            /* paper: 2 N / 70 mm/s = 0.02857 */
