@@ -30,8 +30,12 @@ target_compile_definitions(otforce PRIVATE OTF_BUILDING)
 target_link_libraries(otforce PRIVATE Eigen3::Eigen)
 
 set(OTF_VERSION_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/otforce.map)
-target_link_options(otforce PRIVATE
-  "LINKER:--version-script=${OTF_VERSION_SCRIPT}" "LINKER:--no-undefined")
+target_link_options(otforce PRIVATE "LINKER:--version-script=${OTF_VERSION_SCRIPT}")
+# clang links its sanitizer runtimes into executables only, so a sanitized clang build of
+# the library must leave those symbols undefined.
+if(NOT (OTF_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang"))
+  target_link_options(otforce PRIVATE "LINKER:--no-undefined")
+endif()
 set_target_properties(otforce PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}  # 0 until the ABI is frozen

@@ -88,7 +88,52 @@ target_link_libraries(test_scene PRIVATE PkgConfig::CCD)
 otf_check_test(test_governor unit unit/test_governor.c)
 otf_check_test(test_planner unit unit/test_planner.c)
 
+# Valgrind's leak check of the tools, on their success and their error paths (the asan
+# preset runs them under LeakSanitizer as well).
+find_program(OTF_VALGRIND valgrind)
+if(OTF_VALGRIND AND NOT OTF_SANITIZE)
+  set(OTF_LEAKCHECK ${OTF_VALGRIND} --quiet --leak-check=full --errors-for-leak-kinds=definite,indirect
+      --error-exitcode=99)
+  otf_tool_test(leak_calibrate_limits 0 "max_velocity_um_s" ${OTF_LEAKCHECK} ${CALIBRATE} limits --json)
+  otf_tool_test(leak_calibrate_bad_input 3 "must exceed" ${OTF_LEAKCHECK} ${CALIBRATE} faxen
+                --radius-um 2 --height-um 1)
+  otf_tool_test(leak_bench_guidance 0 "guidance_tick" ${OTF_LEAKCHECK}
+                $<TARGET_FILE:otf-bench-guidance> --quick --min-seconds 0.001)
+  set_tests_properties(tools.leak_calibrate_limits tools.leak_calibrate_bad_input
+                       tools.leak_bench_guidance PROPERTIES LABELS "tools;leak")
+endif()
+
 # The guidance benchmark runs (briefly) and prints its JSON; timing is not judged here.
 otf_tool_test(bench_guidance_quick 0 "\"benchmark\": \"guidance_tick\".*\"obstacles\": 1000"
               $<TARGET_FILE:otf-bench-guidance> --quick)
 otf_tool_test(bench_guidance_usage 2 "unknown option" $<TARGET_FILE:otf-bench-guidance> --fast)
+
+# The ABI against its committed baseline: any change to an existing function or type fails;
+# added functions do not. A sanitizer build is not the shipped ABI, so it skips the check.
+find_program(OTF_ABIDIFF abidiff)
+if(OTF_ABIDIFF AND NOT OTF_SANITIZE)
+  add_test(NAME abi.baseline
+           COMMAND ${OTF_ABIDIFF} --no-added-syms --exported-interfaces-only
+                   ${PROJECT_SOURCE_DIR}/libotforce/abi/otforce.abi $<TARGET_FILE:otforce>)
+  set_tests_properties(abi.baseline PROPERTIES LABELS abi)
+endif()
+
+# libFuzzer targets (the fuzz preset). Each runs for OTF_FUZZ_SECONDS under ctest, starting
+# from its seed corpus in tests/data/fuzz/<target>, which also holds every input that once
+# crashed it, so each run replays them all first.
+if(OTF_FUZZ)
+  add_custom_target(fuzz)
+  function(otf_fuzz_target name source)
+    add_executable(${name} ${source})
+    target_link_libraries(${name} PRIVATE otforce::otforce)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    add_dependencies(fuzz ${name})
+    set(work ${CMAKE_CURRENT_BINARY_DIR}/fuzz-corpus/${name})
+    file(MAKE_DIRECTORY ${work})
+    add_test(NAME fuzz.${name}
+             COMMAND ${name} -max_total_time=${OTF_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
+                     -print_final_stats=1 ${work} ${PROJECT_SOURCE_DIR}/tests/data/fuzz/${name})
+    set_tests_properties(fuzz.${name} PROPERTIES LABELS fuzz)
+  endfunction()
+  otf_fuzz_target(fuzz_capi fuzz/fuzz_capi.cpp)
+endif()

@@ -142,7 +142,7 @@ private:
         const double margin = 4.0 * (r_t_ + scene_.max_obstacle_radius_um) + options_.goal_tolerance_um;
         const Eigen::Vector2d lo = from.head<2>().cwiseMin(goal.head<2>()).array() - margin;
         const Eigen::Vector2d hi = from.head<2>().cwiseMax(goal.head<2>()).array() + margin;
-        constexpr double max_cells = 4e6;
+        constexpr double max_cells = 1e6;  // bounds the detour's time and memory
         while (std::ceil((hi.x() - lo.x()) / cell) * std::ceil((hi.y() - lo.y()) / cell) > max_cells)
             cell *= 2;
         const int nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / cell));

@@ -1,0 +1,205 @@
+// libFuzzer target: random sequences of C API calls with random arguments, on valid, NULL
+// and freed-then-recreated handles. Besides crashes and sanitizer reports, it checks the
+// safety invariants on every call: forces finite and within the cap, stage commands within
+// the travel and the speed limit.
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "otforce/otforce.h"
+
+namespace {
+
+// Reads the fuzz input as a stream of typed values; past its end everything reads as 0.
+class Input {
+public:
+    Input(const std::uint8_t* data, std::size_t size) : data_(data), size_(size) {}
+    bool more() const { return pos_ < size_; }
+    std::uint8_t byte() { return pos_ < size_ ? data_[pos_++] : 0; }
+    std::int32_t small_int() { return static_cast<std::int32_t>(byte() % 16) - 4; }
+    // Mostly plausible numbers, sometimes the values that break naive code.
+    double number() {
+        static const double specials[] = {0.0, -0.0, 1e-300, -1.0, 1e300, NAN, INFINITY,
+                                          -INFINITY, 1.75, 2e6, 4e-324};
+        const std::uint8_t kind = byte();
+        if (kind < 40) return specials[kind % (sizeof specials / sizeof specials[0])];
+        std::int16_t raw = static_cast<std::int16_t>(byte() | (byte() << 8));
+        return raw / 256.0;
+    }
+    void point(double out[3]) {
+        for (int i = 0; i < 3; ++i) out[i] = number();
+    }
+
+private:
+    const std::uint8_t* data_;
+    std::size_t size_, pos_ = 0;
+};
+
+void require(bool condition, const char* what) {
+    if (!condition) {
+        std::fprintf(stderr, "invariant broken: %s\n", what);
+        std::abort();
+    }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    Input in(data, size);
+    otf_scene* scene = nullptr;
+    otf_frames* frames = nullptr;
+    otf_guidance* guidance = nullptr;
+    otf_governor* governor = nullptr;
+    double last_stage[3] = {0, 0, 0};
+    for (int step = 0; step < 256 && in.more(); ++step) {
+        double a[3], b[3], out[3 * 8];
+        otf_guidance_options gopts;
+        switch (in.byte() % 16) {
+            case 0:
+                otf_scene_free(scene);
+                scene = nullptr;
+                otf_scene_new(in.byte() & 1 ? &scene : nullptr, nullptr);
+                break;
+            case 1:
+                in.point(a);
+                otf_scene_add_sphere(scene, in.small_int(), in.small_int(), a, in.number());
+                break;
+            case 2:
+                in.point(a);
+                in.point(b);
+                if (in.byte() & 1) otf_scene_add_capsule(scene, in.small_int(), a, b, in.number());
+                else otf_scene_add_box(scene, in.small_int(), a, b);
+                break;
+            case 3:
+                in.point(a);
+                otf_scene_move(scene, in.small_int(), a);
+                break;
+            case 4:
+                if (in.byte() & 1) otf_scene_set_trapped(scene, in.small_int());
+                else otf_scene_remove(scene, in.small_int());
+                break;
+            case 5: {
+                in.point(a);
+                const std::size_t n = in.byte() % 4;
+                if (in.byte() & 1) otf_scene_set_goal(scene, a);
+                else otf_scene_set_pattern(scene, in.small_int(), n ? a : nullptr, n);
+                otf_scene_select_site(scene, in.byte() % 4);
+                break;
+            }
+            case 6:
+                otf_scene_commit(scene);
+                break;
+            case 7: {
+                otf_frames_free(frames);
+                frames = nullptr;
+                // Room for any struct_size a byte can claim, as a newer header's struct would
+                // have; its tail is sometimes zero, sometimes not.
+                union {
+                    otf_frames_options options;
+                    unsigned char bytes[256];
+                } buffer;
+                std::memset(buffer.bytes, in.byte() & 1 ? 0 : in.byte(), sizeof buffer.bytes);
+                otf_frames_options_init(&buffer.options, sizeof buffer.options);
+                buffer.options.pixel_size_um = in.byte() & 1 ? in.number() : 0.2;
+                if ((in.byte() & 7) == 0) buffer.options.struct_size = in.byte();
+                otf_frames_new(&frames, &buffer.options);
+                break;
+            }
+            case 8:
+                otf_guidance_free(guidance);
+                guidance = nullptr;
+                otf_guidance_options_init(&gopts, sizeof gopts);
+                gopts.goal_kernel = in.small_int();
+                gopts.obstacle_kernel = in.small_int();
+                if (in.byte() & 1) gopts.beta_mm2_per_N = in.number();
+                if (in.byte() & 1) gopts.force_max_N = in.number();
+                otf_guidance_new(&guidance, scene, frames, in.byte() & 1 ? &gopts : nullptr);
+                if (guidance) otf_guidance_engage(guidance, in.number());
+                break;
+            case 9: {
+                otf_guidance_forces forces;
+                std::memset(&forces, 0, sizeof forces);
+                forces.struct_size = sizeof forces;
+                in.point(a);
+                in.point(b);
+                const int status = otf_guidance_evaluate(&forces, guidance, a, b, in.number());
+                if (guidance == nullptr) break;
+                double cap = 2.0;
+                otf_guidance_options used;
+                used.struct_size = sizeof used;
+                if (otf_guidance_get_options(&used, guidance) == OTF_OK) cap = used.force_max_N;
+                const double f = std::sqrt(forces.total_N[0] * forces.total_N[0] +
+                                           forces.total_N[1] * forces.total_N[1] +
+                                           forces.total_N[2] * forces.total_N[2]);
+                require(std::isfinite(f) && f <= cap * (1 + 1e-12), "|F| finite and <= force_max_N");
+                require(status == OTF_OK || f == 0, "an error gives zero force");
+                break;
+            }
+            case 10:
+                if (guidance) {
+                    in.point(a);
+                    otf_guidance_field(out, out + 3, guidance, a);
+                }
+                break;
+            case 11: {
+                otf_governor_free(governor);
+                governor = nullptr;
+                in.point(a);
+                otf_governor_new(&governor, a, nullptr);
+                if (governor) otf_governor_position(last_stage, governor);
+                break;
+            }
+            case 12:
+                if (governor) {
+                    std::uint32_t flags = 0;
+                    in.point(a);
+                    const double dt = in.number();
+                    if (otf_governor_step(out, &flags, governor, a, dt) == OTF_OK) {
+                        const double dx = out[0] - last_stage[0], dy = out[1] - last_stage[1],
+                                     dz = out[2] - last_stage[2];
+                        for (int i = 0; i < 3; ++i) require(out[i] >= 0 && out[i] <= 80, "inside the travel");
+                        require(std::sqrt(dx * dx + dy * dy + dz * dz) <= 42.4 * std::fmin(dt, 0.01) * (1 + 1e-9) + 1e-12,
+                                "no faster than v_max");
+                        std::memcpy(last_stage, out, sizeof last_stage);
+                    }
+                }
+                break;
+            case 13: {
+                std::size_t n = 0;
+                std::int32_t ids[8];
+                in.point(a);
+                otf_scene_binding_sites(out, in.byte() % 9, &n, scene);
+                otf_scene_contacts(ids, out, out + 8, in.byte() % 9, &n, scene, a, in.number());
+                break;
+            }
+            case 14:
+                if (guidance) {
+                    static double path[3 * 64];
+                    otf_plan_options popts;
+                    otf_plan_result result;
+                    otf_plan_options_init(&popts, sizeof popts);
+                    popts.max_iterations = 200;  // bounded work per input
+                    popts.fallback = in.byte() & 1;
+                    result.struct_size = sizeof result;
+                    in.point(a);
+                    otf_plan_path(path, 64, &result, guidance, a, &popts);
+                }
+                break;
+            default: {
+                char message[64];
+                otf_strerror(in.small_int());
+                otf_last_error_copy(message, in.byte() % sizeof message);
+                otf_scene_last_error_copy(message, sizeof message, scene);
+                otf_guidance_last_error_copy(message, sizeof message, guidance);
+                break;
+            }
+        }
+    }
+    otf_guidance_free(guidance);
+    otf_governor_free(governor);
+    otf_frames_free(frames);
+    otf_scene_free(scene);
+    return 0;
+}
