@@ -12,5 +12,6 @@
 #include "otforce/guidance.h"
 #include "otforce/governor.h"
 #include "otforce/planner.h"
+#include "otforce/metrics.h"
 
 #endif /* OTFORCE_OTFORCE_H */

@@ -148,7 +148,7 @@ void Scene::commit() {
                 anchor.a_um + (anchor.radius_um + next->trapped_radius_um) * direction);
             if (has_site_ && k == site_index_) {
                 next->has_binding_line = true;
-                next->binding_line = {anchor.a_um, direction, anchor.radius_um};
+                next->binding_line = {anchor.a_um, direction, anchor.radius_um, anchor.id};
                 next->has_goal = true;
                 next->goal_um = next->binding_sites_um.back();
             }

@@ -23,6 +23,7 @@ struct BindingLine {
     Eigen::Vector3d anchor_um;
     Eigen::Vector3d direction;  // unit, in the coverslip plane
     double anchor_radius_um;
+    std::int32_t anchor_id;
 };
 
 struct SceneSnapshot {
