@@ -1,0 +1,114 @@
+/*
+ * otforce/teleop.h - one haptic tick of the teleoperation loop (paper section 6;
+ * SPEC sections 2-5).
+ *
+ * Geometry. The beam and the camera are fixed; the stage moves the coverslip. With the
+ * stage at s (um), a point x of the coverslip (sample frame) appears at x + s in the camera
+ * frame, and the trapped sphere, held at the beam's camera position c_beam, sits at
+ * x_trapped = c_beam - s on the coverslip. The operator steers the sphere: the stylus
+ * displacement since engaging, scaled to the sample (0.6 um per mm by default), moves
+ * x_trapped, so the stage target is c_beam - x_wanted.
+ *
+ * Each tick:
+ *   1. checks the devices: a fault bit or a reading older than its limit is a fault;
+ *   2. on a fault: zero force and the stage held where it was commanded last, this very
+ *      tick (OTF_TELEOP_FAULTED); the loop stays faulted until otf_teleop_engage();
+ *   3. otherwise: the stylus gives the wanted sphere position; the speed governor turns it
+ *      into the stage command (never faster than v_max, never outside the travel, a late
+ *      tick moving no further than one on time); the guidance force is evaluated at the
+ *      sphere's commanded position with the stylus velocity, ramped in after engaging and
+ *      saturated.
+ * Nothing depends on the tick's lateness except through the governor's capped dt, so a
+ * late tick never makes up for lost time with a jump in force or position.
+ *
+ * Thread safety: one handle per thread (the haptic thread); it reads the guidance handle,
+ * which must not be used by another thread at the same time.
+ */
+#ifndef OTFORCE_TELEOP_H
+#define OTFORCE_TELEOP_H
+
+#include "otforce/common.h"
+#include "otforce/frames.h"
+#include "otforce/governor.h"
+#include "otforce/guidance.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Faults the caller reports in otf_teleop_input.faults (bits). */
+typedef enum otf_teleop_fault {
+    OTF_TELEOP_FAULT_HAPTIC = 1, /* the haptic device failed this tick */
+    OTF_TELEOP_FAULT_STAGE = 2,  /* the stage failed (timeout, error reply, unplugged) */
+    OTF_TELEOP_FAULT_CAMERA = 4  /* the camera or the tracker failed */
+} otf_teleop_fault;
+
+/* Bits of otf_teleop_output.flags. */
+typedef enum otf_teleop_flag {
+    OTF_TELEOP_ENGAGED = 1,        /* guidance engaged (not clutched) */
+    OTF_TELEOP_FAULTED = 2,        /* a fault or stale device: zero force, stage held */
+    OTF_TELEOP_SATURATED = 4,      /* the force was capped */
+    OTF_TELEOP_SPEED_LIMITED = 8,  /* the governor slowed the stage */
+    OTF_TELEOP_TRAVEL_CLAMPED = 16 /* the wanted position lay outside the stage travel */
+} otf_teleop_flag;
+
+typedef struct otf_teleop_options {
+    uint32_t struct_size;
+    double beam_camera_um[3];     /* c_beam: where the beam sits in the camera frame;
+                                     default 0, 0, 0 */
+    double haptic_stale_s;        /* a stylus reading older than this is a fault; 0.005 */
+    double stage_stale_s;         /* likewise for the stage's position; 0.25 */
+    double camera_stale_s;        /* likewise for the camera's newest frame; 0.5 */
+} otf_teleop_options;
+
+typedef struct otf_teleop_input {
+    uint32_t struct_size;
+    uint32_t faults;              /* otf_teleop_fault bits */
+    double time_s;                /* monotonic clock */
+    double stylus_mm[3];          /* haptic frame */
+    double stylus_velocity_mm_s[3];
+    double haptic_age_s;          /* age of each device's newest good reading */
+    double stage_age_s;
+    double camera_age_s;
+} otf_teleop_input;
+
+typedef struct otf_teleop_output {
+    uint32_t struct_size;
+    uint32_t flags;               /* otf_teleop_flag bits */
+    double force_N[3];            /* send to the haptic device */
+    double stage_target_um[3];    /* send to the stage stream */
+    double trapped_um[3];         /* the sphere's commanded position, sample frame */
+    double field_N[3];            /* the guidance components, for the trial log */
+    double fixture_N[3];
+    double drag_N[3];
+} otf_teleop_output;
+
+typedef struct otf_teleop otf_teleop;
+
+OTF_API int otf_teleop_options_init(otf_teleop_options *opts, uint32_t struct_size);
+
+/* A teleoperation tick over `guidance` and `governor` (both kept alive by the caller for
+ * the handle's lifetime) with the scale of `frames`. The governor's position is the
+ * stage's current command. */
+OTF_API int otf_teleop_new(otf_teleop **out, otf_guidance *guidance, otf_governor *governor,
+                           const otf_frames *frames, const otf_teleop_options *opts);
+OTF_API void otf_teleop_free(otf_teleop *teleop);
+
+/* Engages at stylus_mm and time_s: the stylus origin is re-indexed there, so the sphere
+ * does not jump, the force ramps in, and any fault is cleared. */
+OTF_API int otf_teleop_engage(otf_teleop *teleop, const double stylus_mm[3], double time_s);
+
+/* The clutch: zero force and a held stage until the next engage. */
+OTF_API int otf_teleop_disengage(otf_teleop *teleop);
+
+/* One tick. Always writes *out; on any error the force is zero and the stage held. */
+OTF_API int otf_teleop_tick(otf_teleop_output *out, otf_teleop *teleop,
+                            const otf_teleop_input *in);
+
+OTF_API int otf_teleop_last_error_copy(char *buf, size_t buf_len, const otf_teleop *teleop);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* OTFORCE_TELEOP_H */
