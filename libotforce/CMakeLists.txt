@@ -14,12 +14,14 @@ add_library(otforce SHARED
   src/guidance/governor.cpp
   src/guidance/planner.cpp
   src/metrics/metrics.cpp
+  src/teleop/teleop.cpp
   src/capi/common.cpp
   src/capi/frames.cpp
   src/capi/physics.cpp
   src/capi/scene.cpp
   src/capi/guidance.cpp
-  src/capi/metrics.cpp)
+  src/capi/metrics.cpp
+  src/capi/teleop.cpp)
 add_library(otforce::otforce ALIAS otforce)
 
 target_include_directories(otforce

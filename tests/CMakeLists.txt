@@ -88,6 +88,7 @@ target_link_libraries(test_scene PRIVATE PkgConfig::CCD)
 otf_check_test(test_governor unit unit/test_governor.c)
 otf_check_test(test_planner unit unit/test_planner.c)
 otf_check_test(test_metrics unit unit/test_metrics.c)
+otf_check_test(test_teleop unit unit/test_teleop.c)
 
 # Valgrind's leak check of the tools, on their success and their error paths (the asan
 # preset runs them under LeakSanitizer as well).

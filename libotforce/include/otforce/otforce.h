@@ -13,5 +13,6 @@
 #include "otforce/governor.h"
 #include "otforce/planner.h"
 #include "otforce/metrics.h"
+#include "otforce/teleop.h"
 
 #endif /* OTFORCE_OTFORCE_H */

@@ -37,6 +37,9 @@ const otf::HandleError* error_of(const Handle* handle) {
 
 }  // namespace
 
+otf::Guidance& otf::capi::guidance_of(otf_guidance* guidance) { return guidance->guidance; }
+otf::Governor& otf::capi::governor_of(otf_governor* governor) { return governor->governor; }
+
 extern "C" {
 
 // --- guidance -------------------------------------------------------------------------

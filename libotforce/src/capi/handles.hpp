@@ -2,7 +2,11 @@
 #pragma once
 
 #include "frames/frames.hpp"
+#include "guidance/governor.hpp"
+#include "guidance/guidance.hpp"
 #include "otforce/frames.h"
+#include "otforce/governor.h"
+#include "otforce/guidance.h"
 #include "otforce/scene.h"
 #include "scene/scene.hpp"
 
@@ -10,5 +14,7 @@ namespace otf::capi {
 
 Scene& scene_of(const otf_scene* scene);
 const Frames& frames_of(const otf_frames* frames);
+Guidance& guidance_of(otf_guidance* guidance);
+Governor& governor_of(otf_governor* governor);
 
 }  // namespace otf::capi
