@@ -16,10 +16,6 @@ namespace {
 
 constexpr const char* options_name = "otf_frames_options";
 
-const otf::HandleError* error_of(const otf_frames* handle) {
-    return handle != nullptr ? &handle->error : nullptr;
-}
-
 }  // namespace
 
 const otf::Frames& otf::capi::frames_of(const otf_frames* frames) { return frames->frames; }
@@ -45,7 +41,7 @@ OTF_API int otf_frames_new(otf_frames** out, const otf_frames_options* opts) {
 OTF_API void otf_frames_free(otf_frames* frames) { delete frames; }
 
 OTF_API int otf_frames_get_options(otf_frames_options* opts, const otf_frames* frames) {
-    return otf::capi::guard(__func__, error_of(frames), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(frames), [&] {
         otf::capi::require("frames", frames);
         otf::capi::require("opts", opts);
         otf::write_options(options_name, opts, opts->struct_size, frames->frames.options(),
@@ -55,7 +51,7 @@ OTF_API int otf_frames_get_options(otf_frames_options* opts, const otf_frames* f
 
 OTF_API int otf_frames_scale(double* out_scale, const otf_frames* frames, int from_frame,
                              int to_frame) {
-    return otf::capi::guard(__func__, error_of(frames), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(frames), [&] {
         otf::capi::require("out_scale", out_scale);
         otf::capi::require("frames", frames);
         *out_scale = frames->frames.scale(otf::Frames::frame_from_int("from_frame", from_frame),
@@ -65,7 +61,7 @@ OTF_API int otf_frames_scale(double* out_scale, const otf_frames* frames, int fr
 
 OTF_API int otf_frames_convert(double* out_xyz, size_t out_capacity, const otf_frames* frames,
                                int from_frame, int to_frame, const double* xyz, size_t count) {
-    return otf::capi::guard(__func__, error_of(frames), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(frames), [&] {
         otf::capi::require("frames", frames);
         const otf_frame from = otf::Frames::frame_from_int("from_frame", from_frame);
         const otf_frame to = otf::Frames::frame_from_int("to_frame", to_frame);
@@ -85,7 +81,7 @@ OTF_API int otf_frames_convert(double* out_xyz, size_t out_capacity, const otf_f
 
 OTF_API int otf_frames_display_force(double* out_force_N, const otf_frames* frames,
                                      double particle_force_pN) {
-    return otf::capi::guard(__func__, error_of(frames), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(frames), [&] {
         otf::capi::require("out_force_N", out_force_N);
         *out_force_N = otf::capi::require("frames", frames)->frames.display_force_N(particle_force_pN);
     });
@@ -93,7 +89,7 @@ OTF_API int otf_frames_display_force(double* out_force_N, const otf_frames* fram
 
 OTF_API int otf_frames_particle_force(double* out_force_pN, const otf_frames* frames,
                                       double display_force_N) {
-    return otf::capi::guard(__func__, error_of(frames), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(frames), [&] {
         otf::capi::require("out_force_pN", out_force_pN);
         *out_force_pN = otf::capi::require("frames", frames)->frames.particle_force_pN(display_force_N);
     });

@@ -34,6 +34,12 @@ int guard(const char* function, const HandleError* handle_error, Body&& body) no
     }
 }
 
+// The per-handle error store of a handle (any struct with an `error` member), or none.
+template <class Handle>
+const HandleError* error_of(const Handle* handle) {
+    return handle != nullptr ? &handle->error : nullptr;
+}
+
 // Writes a vector to a caller's xyz array.
 inline void put_xyz(double* out, const Eigen::Vector3d& v) {
     out[0] = v.x();

@@ -30,11 +30,6 @@ constexpr const char* governor_options_name = "otf_governor_options";
 constexpr const char* plan_options_name = "otf_plan_options";
 constexpr const char* plan_result_name = "otf_plan_result";
 
-template <class Handle>
-const otf::HandleError* error_of(const Handle* handle) {
-    return handle != nullptr ? &handle->error : nullptr;
-}
-
 }  // namespace
 
 otf::Guidance& otf::capi::guidance_of(otf_guidance* guidance) { return guidance->guidance; }
@@ -67,7 +62,7 @@ OTF_API int otf_guidance_new(otf_guidance** out, const otf_scene* scene, const o
 OTF_API void otf_guidance_free(otf_guidance* guidance) { delete guidance; }
 
 OTF_API int otf_guidance_get_options(otf_guidance_options* opts, const otf_guidance* guidance) {
-    return otf::capi::guard(__func__, error_of(guidance), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(guidance), [&] {
         otf::capi::require("guidance", guidance);
         otf::capi::require("opts", opts);
         otf::write_options(guidance_options_name, opts, opts->struct_size,
@@ -76,13 +71,13 @@ OTF_API int otf_guidance_get_options(otf_guidance_options* opts, const otf_guida
 }
 
 OTF_API int otf_guidance_engage(otf_guidance* guidance, double time_s) {
-    return otf::capi::guard(__func__, error_of(guidance), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(guidance), [&] {
         otf::capi::require("guidance", guidance)->guidance.engage(time_s);
     });
 }
 
 OTF_API int otf_guidance_disengage(otf_guidance* guidance) {
-    return otf::capi::guard(__func__, error_of(guidance), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(guidance), [&] {
         otf::capi::require("guidance", guidance)->guidance.disengage();
     });
 }
@@ -91,9 +86,9 @@ OTF_API int otf_guidance_evaluate(otf_guidance_forces* out, otf_guidance* guidan
                                   const double trapped_um[3], const double stylus_velocity_mm_s[3],
                                   double time_s) {
     if (out == nullptr)
-        return otf::capi::fail(error_of(guidance), __func__, OTF_E_NULL, "out is NULL");
+        return otf::capi::fail(otf::capi::error_of(guidance), __func__, OTF_E_NULL, "out is NULL");
     otf_guidance_forces forces{};
-    int status = otf::capi::guard(__func__, error_of(guidance), [&] {
+    int status = otf::capi::guard(__func__, otf::capi::error_of(guidance), [&] {
         otf::check_struct_size(forces_name, out->struct_size, otf::Guidance::force_fields());
         const Eigen::Vector3d p = otf::require_point("trapped_um", trapped_um);
         if (stylus_velocity_mm_s == nullptr) throw otf::Error(OTF_E_NULL, "stylus_velocity_mm_s is NULL");
@@ -106,7 +101,7 @@ OTF_API int otf_guidance_evaluate(otf_guidance_forces* out, otf_guidance* guidan
         forces = otf_guidance_forces{};  // the safety rule: an error is a zero force
         forces.flags = OTF_GUIDANCE_ZEROED;
     }
-    const int written = otf::capi::guard(__func__, error_of(guidance), [&] {
+    const int written = otf::capi::guard(__func__, otf::capi::error_of(guidance), [&] {
         otf::write_options(forces_name, out, out->struct_size, forces, otf::Guidance::force_fields());
     });
     return status != OTF_OK ? status : written;
@@ -114,7 +109,7 @@ OTF_API int otf_guidance_evaluate(otf_guidance_forces* out, otf_guidance* guidan
 
 OTF_API int otf_guidance_field(double* out_force_N, double* out_potential_N_mm,
                                otf_guidance* guidance, const double point_um[3]) {
-    return otf::capi::guard(__func__, error_of(guidance), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(guidance), [&] {
         otf::capi::require("out_force_N", out_force_N);
         otf::capi::require("out_potential_N_mm", out_potential_N_mm);
         otf::Guidance& g = otf::capi::require("guidance", guidance)->guidance;
@@ -126,7 +121,7 @@ OTF_API int otf_guidance_field(double* out_force_N, double* out_potential_N_mm,
 }
 
 OTF_API int otf_guidance_damping(double* out_N_s_per_mm, const otf_guidance* guidance) {
-    return otf::capi::guard(__func__, error_of(guidance), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(guidance), [&] {
         otf::capi::require("out_N_s_per_mm", out_N_s_per_mm);
         *out_N_s_per_mm = otf::capi::require("guidance", guidance)->guidance.damping_N_s_per_mm();
     });
@@ -161,7 +156,7 @@ OTF_API void otf_governor_free(otf_governor* governor) { delete governor; }
 
 OTF_API int otf_governor_step(double* out_stage_um, uint32_t* out_flags, otf_governor* governor,
                               const double target_um[3], double dt_s) {
-    return otf::capi::guard(__func__, error_of(governor), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(governor), [&] {
         otf::capi::require("out_stage_um", out_stage_um);
         otf::capi::require("out_flags", out_flags);
         otf::Governor& g = otf::capi::require("governor", governor)->governor;
@@ -172,14 +167,14 @@ OTF_API int otf_governor_step(double* out_stage_um, uint32_t* out_flags, otf_gov
 }
 
 OTF_API int otf_governor_reset(otf_governor* governor, const double position_um[3]) {
-    return otf::capi::guard(__func__, error_of(governor), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(governor), [&] {
         otf::capi::require("governor", governor)
             ->governor.reset(otf::require_point("position_um", position_um));
     });
 }
 
 OTF_API int otf_governor_position(double* out_um, const otf_governor* governor) {
-    return otf::capi::guard(__func__, error_of(governor), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(governor), [&] {
         otf::capi::require("out_um", out_um);
         otf::capi::put_xyz(out_um,
                            otf::capi::require("governor", governor)->governor.position_um());
@@ -203,7 +198,7 @@ OTF_API int otf_plan_options_init(otf_plan_options* opts, uint32_t struct_size) 
 OTF_API int otf_plan_path(double* out_xyz_um, size_t capacity, otf_plan_result* out_result,
                           otf_guidance* guidance, const double start_um[3],
                           const otf_plan_options* opts) {
-    return otf::capi::guard(__func__, error_of(guidance), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(guidance), [&] {
         otf::capi::require("out_result", out_result);
         otf::check_struct_size(plan_result_name, out_result->struct_size, otf::plan_result_fields());
         otf::Guidance& g = otf::capi::require("guidance", guidance)->guidance;

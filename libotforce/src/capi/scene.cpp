@@ -14,14 +14,10 @@ struct otf_scene {
 
 namespace {
 
-const otf::HandleError* error_of(const otf_scene* handle) {
-    return handle != nullptr ? &handle->error : nullptr;
-}
-
 // Runs body(scene) on a non-NULL scene, recording failures on it.
 template <class Body>
 int on_scene(const char* function, const otf_scene* handle, Body&& body) noexcept {
-    return otf::capi::guard(function, error_of(handle), [&] {
+    return otf::capi::guard(function, otf::capi::error_of(handle), [&] {
         body(const_cast<otf_scene*>(otf::capi::require("scene", handle))->scene);
     });
 }

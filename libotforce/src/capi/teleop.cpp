@@ -15,10 +15,6 @@ constexpr const char* options_name = "otf_teleop_options";
 constexpr const char* input_name = "otf_teleop_input";
 constexpr const char* output_name = "otf_teleop_output";
 
-const otf::HandleError* error_of(const otf_teleop* handle) {
-    return handle != nullptr ? &handle->error : nullptr;
-}
-
 }  // namespace
 
 extern "C" {
@@ -47,7 +43,7 @@ OTF_API int otf_teleop_new(otf_teleop** out, otf_guidance* guidance, otf_governo
 OTF_API void otf_teleop_free(otf_teleop* teleop) { delete teleop; }
 
 OTF_API int otf_teleop_engage(otf_teleop* teleop, const double stylus_mm[3], double time_s) {
-    return otf::capi::guard(__func__, error_of(teleop), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(teleop), [&] {
         otf::capi::require("teleop", teleop);
         otf::capi::require("stylus_mm", stylus_mm);
         teleop->teleop.engage(Eigen::Map<const Eigen::Vector3d>(stylus_mm), time_s);
@@ -55,15 +51,15 @@ OTF_API int otf_teleop_engage(otf_teleop* teleop, const double stylus_mm[3], dou
 }
 
 OTF_API int otf_teleop_disengage(otf_teleop* teleop) {
-    return otf::capi::guard(__func__, error_of(teleop), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(teleop), [&] {
         otf::capi::require("teleop", teleop)->teleop.disengage();
     });
 }
 
 OTF_API int otf_teleop_tick(otf_teleop_output* out, otf_teleop* teleop, const otf_teleop_input* in) {
-    if (out == nullptr) return otf::capi::fail(error_of(teleop), __func__, OTF_E_NULL, "out is NULL");
+    if (out == nullptr) return otf::capi::fail(otf::capi::error_of(teleop), __func__, OTF_E_NULL, "out is NULL");
     otf_teleop_output result{};
-    const int status = otf::capi::guard(__func__, error_of(teleop), [&] {
+    const int status = otf::capi::guard(__func__, otf::capi::error_of(teleop), [&] {
         otf::check_struct_size(output_name, out->struct_size, otf::Teleop::output_fields());
         otf::capi::require("teleop", teleop);
         otf_teleop_input input{};
@@ -78,7 +74,7 @@ OTF_API int otf_teleop_tick(otf_teleop_output* out, otf_teleop* teleop, const ot
         if (teleop != nullptr) teleop->teleop.fail_safe(&result);
         else result = otf_teleop_output{};
     }
-    if (otf::capi::guard(__func__, error_of(teleop), [&] {
+    if (otf::capi::guard(__func__, otf::capi::error_of(teleop), [&] {
             otf::write_options(output_name, out, out->struct_size, result,
                                otf::Teleop::output_fields());
         }) != OTF_OK)
