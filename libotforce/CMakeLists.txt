@@ -1,4 +1,5 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt 2.7 REQUIRED CONFIG)
 
 configure_file(include/otforce/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/include/otforce/version.h @ONLY)
@@ -9,7 +10,17 @@ add_library(otforce SHARED
   src/physics/hydrodynamics.cpp
   src/capi/common.cpp
   src/capi/frames.cpp
-  src/capi/physics.cpp)
+  src/capi/physics.cpp
+  src/fit/minimize.cpp
+  src/trap/trap_model.cpp
+  src/calibration/distributions.cpp
+  src/calibration/learning_curve.cpp
+  src/calibration/escape.cpp
+  src/calibration/heights.cpp
+  src/calibration/psd.cpp
+  src/capi/trap.cpp
+  src/capi/learning.cpp
+  src/capi/calibration.cpp)
 add_library(otforce::otforce ALIAS otforce)
 
 target_include_directories(otforce
@@ -19,7 +30,7 @@ target_include_directories(otforce
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE src)
 target_compile_definitions(otforce PRIVATE OTF_BUILDING)
-target_link_libraries(otforce PRIVATE Eigen3::Eigen)
+target_link_libraries(otforce PRIVATE Eigen3::Eigen NLopt::nlopt)
 
 set(OTF_VERSION_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/otforce.map)
 target_link_options(otforce PRIVATE

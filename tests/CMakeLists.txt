@@ -19,6 +19,8 @@ otf_check_test(test_errors unit unit/test_errors.c)
 otf_check_test(test_physics unit unit/test_physics.c)
 otf_check_test(test_frames unit unit/test_frames.c)
 otf_check_test(test_old_struct abi abi/old_struct.c)
+otf_check_test(test_learning unit unit/test_learning.c)
+target_compile_definitions(test_learning PRIVATE OTF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # The umbrella header compiles cleanly as C89, C99 and C++17.
 set(OTF_HEADER_FLAGS -Wall -Wextra -pedantic -Werror -fsyntax-only

@@ -8,5 +8,8 @@
 #include "otforce/common.h"
 #include "otforce/frames.h"
 #include "otforce/physics.h"
+#include "otforce/trap.h"
+#include "otforce/learning.h"
+#include "otforce/calibration.h"
 
 #endif /* OTFORCE_OTFORCE_H */

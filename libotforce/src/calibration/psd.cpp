@@ -1,0 +1,258 @@
+#include "calibration/psd.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <string>
+
+#include <Eigen/Dense>
+#include <unsupported/Eigen/FFT>
+
+#include "core/error.hpp"
+#include "fit/minimize.hpp"
+#include "physics/hydrodynamics.hpp"
+#include "trap/trap_model.hpp"
+
+namespace otf::calibration {
+
+namespace {
+
+constexpr double pi = 3.14159265358979323846;
+
+// 2 (x - 1 + e^-x) / x^2: the variance of an exposure average, per sigma^2 (x = lambda tau).
+double blur_variance_factor(double x) {
+    if (x < 1e-2) return 1.0 - x / 3.0 + x * x / 12.0 - x * x * x / 60.0 + x * x * x * x / 360.0;
+    return 2.0 * (x - 1.0 + std::exp(-x)) / (x * x);
+}
+
+// 2 (cosh x - 1) / x^2 = (sinh(x/2) / (x/2))^2: the lagged covariance factor.
+double blur_covariance_factor(double x) {
+    if (x < 1e-8) return 1.0;
+    const double r = std::sinh(0.5 * x) / (0.5 * x);
+    return r * r;
+}
+
+void validate(const otf_psd_options& o, std::size_t count, double sample_rate_hz) {
+    require_positive("sample_rate_hz", sample_rate_hz);
+    require_positive("radius_um", o.radius_um);
+    require_non_negative("height_um", o.height_um);
+    require_non_negative("camera_exposure_s", o.camera_exposure_s);
+    if (o.camera_exposure_s > 1.0 / sample_rate_hz * (1.0 + 1e-12))
+        throw Error(OTF_E_DOMAIN, "camera_exposure_s (" + std::to_string(o.camera_exposure_s) +
+                                      ") is longer than the frame interval 1/sample_rate_hz (" +
+                                      std::to_string(1.0 / sample_rate_hz) + ")");
+    require_non_negative("fit_min_hz", o.fit_min_hz);
+    require_non_negative("fit_max_hz", o.fit_max_hz);
+    if (o.fit_max_hz > 0.0 && !(o.fit_max_hz > o.fit_min_hz))
+        throw Error(OTF_E_DOMAIN, "fit_max_hz must exceed fit_min_hz");
+    (void)count;
+}
+
+std::size_t choose_block_length(const otf_psd_options& o, std::size_t count) {
+    constexpr std::size_t min_length = 64, min_blocks = 8;
+    if (o.block_length != 0) {
+        if (o.block_length < min_length || count / o.block_length < min_blocks)
+            throw Error(OTF_E_DOMAIN, "block_length " + std::to_string(o.block_length) + " with " +
+                                          std::to_string(count) +
+                                          " samples: blocks need at least 64 samples and the "
+                                          "trace at least 8 blocks");
+        return o.block_length;
+    }
+    if (count / min_length < min_blocks)
+        throw Error(OTF_E_DOMAIN, "count is " + std::to_string(count) +
+                                      "; a power-spectrum calibration needs at least 512 samples");
+    // The longest power of two that still leaves 32 blocks to average (8 at the least).
+    std::size_t length = min_length;
+    while (length * 2 <= count / 32) length *= 2;
+    return length;
+}
+
+}  // namespace
+
+otf_psd_options psd_defaults() {
+    otf_psd_options o{};
+    o.struct_size = sizeof o;
+    o.radius_um = 1.75;
+    o.temperature_c = 20.0;
+    return o;
+}
+
+const std::array<FieldSpan, 8>& psd_option_fields() {
+    static const std::array<FieldSpan, 8> table = {
+        OTF_FIELD(otf_psd_options, struct_size),      OTF_FIELD(otf_psd_options, radius_um),
+        OTF_FIELD(otf_psd_options, temperature_c),    OTF_FIELD(otf_psd_options, height_um),
+        OTF_FIELD(otf_psd_options, camera_exposure_s), OTF_FIELD(otf_psd_options, fit_min_hz),
+        OTF_FIELD(otf_psd_options, fit_max_hz),       OTF_FIELD(otf_psd_options, block_length)};
+    return table;
+}
+
+const std::array<FieldSpan, 15>& psd_result_fields() {
+    static const std::array<FieldSpan, 15> table = {
+        OTF_FIELD(otf_psd_result, struct_size),
+        OTF_FIELD(otf_psd_result, converged),
+        OTF_FIELD(otf_psd_result, block_count),
+        OTF_FIELD(otf_psd_result, fit_point_count),
+        OTF_FIELD(otf_psd_result, block_length),
+        OTF_FIELD(otf_psd_result, corner_frequency_hz),
+        OTF_FIELD(otf_psd_result, corner_frequency_err_hz),
+        OTF_FIELD(otf_psd_result, diffusion_um2_per_s),
+        OTF_FIELD(otf_psd_result, diffusion_err_um2_per_s),
+        OTF_FIELD(otf_psd_result, diffusion_expected_um2_per_s),
+        OTF_FIELD(otf_psd_result, drag_pN_s_per_um),
+        OTF_FIELD(otf_psd_result, stiffness_pN_per_um),
+        OTF_FIELD(otf_psd_result, stiffness_err_pN_per_um),
+        OTF_FIELD(otf_psd_result, equipartition_stiffness_pN_per_um),
+        OTF_FIELD(otf_psd_result, equipartition_stiffness_err_pN_per_um)};
+    return table;
+}
+
+// The exact spectrum of x sampled every dt = 1/fs from an OU process with corner f_c and
+// diffusion D (variance sigma^2 = D / (2 pi f_c)), each sample the average over an exposure
+// tau <= dt (tau = 0: point sampling). With lambda = 2 pi f_c and c = exp(-lambda dt) the
+// covariances are C_0 = sigma^2 B0(lambda tau) and C_m = sigma^2 B1(lambda tau) c^m, so
+//   P(f) = dt [C_0 + 2 sigma^2 B1 (c cos(theta) - c^2) / (1 - 2 c cos(theta) + c^2)],
+// theta = 2 pi f / fs. For tau = 0 it is dt sigma^2 (1 - c^2) / (1 - 2c cos(theta) + c^2),
+// the aliased Lorentzian of Berg-Sorensen and Flyvbjerg (2004), eq. (20); the exposure
+// terms are Wong and Halvorsen (2006).
+double model_power(double frequency_hz, double corner_hz, double diffusion_um2_s,
+                   double sample_rate_hz, double exposure_s) {
+    const double dt = 1.0 / sample_rate_hz;
+    const double lambda = 2.0 * pi * corner_hz;
+    const double variance = diffusion_um2_s / lambda;
+    const double c = std::exp(-lambda * dt);
+    const double cos_theta = std::cos(2.0 * pi * frequency_hz * dt);
+    const double x = lambda * exposure_s;
+    const double denominator = 1.0 - 2.0 * c * cos_theta + c * c;
+    return dt * variance *
+           (blur_variance_factor(x) + 2.0 * blur_covariance_factor(x) * (c * cos_theta - c * c) / denominator);
+}
+
+Spectrum averaged_spectrum(const otf_psd_options& o, const double* x_um, std::size_t count,
+                           double sample_rate_hz) {
+    validate(o, count, sample_rate_hz);
+    for (std::size_t i = 0; i < count; ++i)
+        if (!std::isfinite(x_um[i]))
+            throw Error(OTF_E_INVALID_ARG, "x_um[" + std::to_string(i) + "] is not finite");
+    Spectrum s;
+    s.block_length = choose_block_length(o, count);
+    s.block_count = count / s.block_length;
+    const std::size_t n = s.block_length, bins = n / 2 - 1;
+    s.power_um2_per_hz.assign(bins, 0.0);
+    Eigen::FFT<double> fft;
+    std::vector<double> block(n);
+    std::vector<std::complex<double>> transform;
+    // Periodogram dt/N |X_k|^2 per block: a two-sided density whose sum over all k times
+    // fs/N is the block's variance. The block mean only reaches k = 0, which is not used.
+    const double norm = 1.0 / (sample_rate_hz * static_cast<double>(n) * s.block_count);
+    for (std::size_t b = 0; b < s.block_count; ++b) {
+        std::copy(x_um + b * n, x_um + (b + 1) * n, block.begin());
+        fft.fwd(transform, block);
+        for (std::size_t k = 1; k <= bins; ++k) s.power_um2_per_hz[k - 1] += std::norm(transform[k]) * norm;
+    }
+    s.frequency_hz.resize(bins);
+    for (std::size_t k = 1; k <= bins; ++k)
+        s.frequency_hz[k - 1] = static_cast<double>(k) * sample_rate_hz / static_cast<double>(n);
+    return s;
+}
+
+otf_psd_result calibrate_psd(const otf_psd_options& o, const double* x_um, std::size_t count,
+                             double sample_rate_hz, Spectrum* spectrum_out) {
+    Spectrum s = averaged_spectrum(o, x_um, count, sample_rate_hz);
+    const double viscosity = physics::water_viscosity_pa_s(o.temperature_c);
+    const double kT = trap::thermal_energy_pN_um(o.temperature_c);
+    const double wall = o.height_um == 0.0 ? 1.0 : physics::faxen_parallel(o.radius_um, o.height_um);
+    const double gamma = physics::stokes_drag_pN_s_per_um(o.radius_um, viscosity) * wall;
+
+    // The fitted band.
+    const double f_max = o.fit_max_hz > 0.0 ? o.fit_max_hz : 0.5 * sample_rate_hz;
+    std::vector<double> f, p, cos_theta;
+    for (std::size_t k = 0; k < s.frequency_hz.size(); ++k) {
+        if (s.frequency_hz[k] < o.fit_min_hz || s.frequency_hz[k] > f_max) continue;
+        f.push_back(s.frequency_hz[k]);
+        p.push_back(s.power_um2_per_hz[k]);
+    }
+    if (f.size() < 8)
+        throw Error(OTF_E_DOMAIN, "only " + std::to_string(f.size()) +
+                                      " spectral points lie between fit_min_hz and fit_max_hz; "
+                                      "the fit needs at least 8");
+
+    // Start: variance and lag-1 correlation of the trace.
+    double mean = 0;
+    for (std::size_t i = 0; i < count; ++i) mean += x_um[i] / static_cast<double>(count);
+    double var = 0, lag1 = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+        const double d = x_um[i] - mean;
+        var += d * d;
+        if (i + 1 < count) lag1 += d * (x_um[i + 1] - mean);
+    }
+    if (!(var > 0.0)) throw Error(OTF_E_DOMAIN, "the trace is constant; there is no spectrum to fit");
+    const double rho = lag1 / var;
+    var /= static_cast<double>(count - 1);
+    const double fc0 = rho > 0.01 && rho < 0.9999 ? -std::log(rho) * sample_rate_hz / (2 * pi)
+                                                  : 0.25 * sample_rate_hz;
+    const double d0 = var * 2 * pi * fc0;
+
+    // Maximum likelihood for block-averaged periodogram values, which are gamma-distributed
+    // with shape M around the model: -ln L = M sum [ln P(f) + P_obs / P(f)] + const.
+    const double blocks = static_cast<double>(s.block_count);
+    const double exposure = o.camera_exposure_s;
+    auto nll = [&](const std::vector<double>& q) {
+        const double fc = std::exp(q[0]), d = std::exp(q[1]);
+        double sum = 0;
+        for (std::size_t k = 0; k < f.size(); ++k) {
+            const double model = model_power(f[k], fc, d, sample_rate_hz, exposure);
+            sum += std::log(model) + p[k] / model;
+        }
+        return blocks * sum;
+    };
+    const double df = sample_rate_hz / static_cast<double>(s.block_length);
+    const fit::Minimum m = fit::minimize(
+        nll, {std::log(fc0), std::log(d0)},
+        {{std::log(0.01 * df), std::log(d0) - std::log(1e4)},
+         {std::log(10.0 * sample_rate_hz), std::log(d0) + std::log(1e4)}},
+        1e-10, 4000);
+    const double fc = std::exp(m.x[0]), d = std::exp(m.x[1]);
+
+    // Fisher information of the gamma likelihood: M sum grad(ln P) grad(ln P)^T in
+    // (ln f_c, ln D); ln P is linear in ln D.
+    Eigen::Matrix2d info = Eigen::Matrix2d::Zero();
+    const double h = 1e-5;
+    for (std::size_t k = 0; k < f.size(); ++k) {
+        const double g0 = (std::log(model_power(f[k], fc * std::exp(h), d, sample_rate_hz, exposure)) -
+                           std::log(model_power(f[k], fc * std::exp(-h), d, sample_rate_hz, exposure))) /
+                          (2 * h);
+        const Eigen::Vector2d g(g0, 1.0);
+        info += blocks * g * g.transpose();
+    }
+    Eigen::VectorXd se;
+    Eigen::MatrixXd cov;
+    const bool have_errors = fit::standard_errors(se, cov, info);
+    if (!have_errors) se = Eigen::VectorXd::Constant(2, std::numeric_limits<double>::infinity());
+
+    otf_psd_result r{};
+    r.struct_size = sizeof r;
+    r.converged = m.converged && have_errors;
+    r.block_count = static_cast<std::int32_t>(std::min<std::size_t>(s.block_count, INT32_MAX));
+    r.fit_point_count = static_cast<std::int32_t>(f.size());
+    r.block_length = static_cast<std::int32_t>(std::min<std::size_t>(s.block_length, INT32_MAX));
+    r.corner_frequency_hz = fc;
+    r.corner_frequency_err_hz = fc * se(0);
+    r.diffusion_um2_per_s = d;
+    r.diffusion_err_um2_per_s = d * se(1);
+    r.drag_pN_s_per_um = gamma;
+    r.diffusion_expected_um2_per_s = kT / gamma;  // Einstein
+    r.stiffness_pN_per_um = 2 * pi * gamma * fc;   // f_c = kappa / (2 pi gamma), SPEC 6
+    r.stiffness_err_pN_per_um = 2 * pi * gamma * r.corner_frequency_err_hz;
+    // Equipartition (SPEC 6): kappa = kT / <x^2>. The sample variance of an AR(1) series with
+    // coefficient c has relative variance (2 / N) (1 + c^2) / (1 - c^2).
+    r.equipartition_stiffness_pN_per_um = kT / var;
+    const double c = std::exp(-2 * pi * fc / sample_rate_hz);
+    r.equipartition_stiffness_err_pN_per_um =
+        r.equipartition_stiffness_pN_per_um *
+        std::sqrt(2.0 / static_cast<double>(count) * (1 + c * c) / (1 - c * c));
+    if (spectrum_out != nullptr) *spectrum_out = std::move(s);
+    return r;
+}
+
+}  // namespace otf::calibration
