@@ -20,6 +20,9 @@ otf_check_test(test_physics unit unit/test_physics.c)
 otf_check_test(test_frames unit unit/test_frames.c)
 otf_check_test(test_old_struct abi abi/old_struct.c)
 otf_check_test(test_learning unit unit/test_learning.c)
+otf_check_test(test_trap unit unit/test_trap.c)
+otf_check_test(test_calibration unit unit/test_calibration.c)
+target_compile_definitions(test_calibration PRIVATE OTF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_compile_definitions(test_learning PRIVATE OTF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # The umbrella header compiles cleanly as C89, C99 and C++17.

@@ -39,7 +39,7 @@ typedef struct otf_escape_options {
     double working_height_um;         /* centre height where the rig works; 1.925 (h/r 1.1) */
     double ramp_height_um;            /* centre height of the ramps; 0 = bulk (the method) */
     double threshold_um;              /* escape when |offset| passes this; 0 = radius_um */
-    double linear_fraction;           /* drag fit uses speeds <= this x the ramp's escape; 0.3 */
+    double linear_fraction;           /* drag fit uses speeds <= this x the ramp's escape; 0.2 */
     int32_t distribution;             /* otf_escape_distribution; OTF_ESCAPE_NORMAL */
     double confidence;                /* of the intervals; 0.95 */
     double safety_margin;             /* v_max is reduced by this fraction; 0 */

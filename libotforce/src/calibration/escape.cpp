@@ -77,7 +77,7 @@ otf_escape_options escape_defaults() {
     o.working_height_um = 1.925;
     o.ramp_height_um = 0.0;
     o.threshold_um = 0.0;
-    o.linear_fraction = 0.3;
+    o.linear_fraction = 0.2;
     o.distribution = OTF_ESCAPE_NORMAL;
     o.confidence = 0.95;
     o.safety_margin = 0.0;

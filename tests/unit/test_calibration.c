@@ -1,0 +1,406 @@
+/* Calibration (otforce/calibration.h) on synthetic data with known truth: escape ramps
+ * from the finite-escape-force trap model, escape speeds against height, and
+ * Ornstein-Uhlenbeck traces point-sampled and camera-blurred; plus every bad-input path. */
+#include <math.h>
+#include <stdlib.h>
+
+#include "otf_test.h"
+#include "synthetic.h"
+
+#define MAX_SAMPLES 400000
+
+typedef struct ramps {
+    int32_t ramp[MAX_SAMPLES];
+    double t[MAX_SAMPLES], v[MAX_SAMPLES], ox[MAX_SAMPLES], oy[MAX_SAMPLES];
+    double truth[64];
+    size_t n;
+} ramps;
+
+static double bulk_gamma(double radius_um) {
+    double eta = 0, gamma = 0;
+    OTF_ASSERT_OK(otf_physics_water_viscosity(&eta, 20.0));
+    OTF_ASSERT_OK(otf_physics_stokes_drag(&gamma, radius_um, eta));
+    return gamma;
+}
+
+/* 30 ramps at 20 um/s^2 of the paper's bead: kappa 10 pN/um, escape 3.3 pN +- 10 %
+ * (the +-20 % scatter of SPEC 6 as a 2-sigma range), so v_esc ~ N(99.9, 10). */
+static ramps *make_ramps(int count, uint64_t seed) {
+    ramps *r = malloc(sizeof *r);
+    otf_test_rng rng;
+    rng.state = seed;
+    ck_assert_ptr_nonnull(r);
+    r->n = otf_test_escape_ramps(r->ramp, r->t, r->v, r->ox, r->oy, MAX_SAMPLES, count, 1.75,
+                                 10.0, 3.3, 0.1, 20.0, 160.0, r->truth, &rng);
+    return r;
+}
+
+static otf_escape_result calibrate(const ramps *r, const otf_escape_options *o, double *per_ramp,
+                                   size_t capacity) {
+    otf_escape_result res;
+    memset(&res, 0, sizeof res);
+    res.struct_size = sizeof res;
+    OTF_ASSERT_OK(otf_escape_calibrate(&res, per_ramp, capacity, o, r->ramp, r->t, r->v, r->ox,
+                                       r->oy, r->n));
+    return res;
+}
+
+START_TEST(escape_recovers_truth) {
+    ramps *r = make_ramps(30, 11);
+    double per_ramp[30], mean = 0, sd = 0, worst = 0;
+    const double gamma = bulk_gamma(1.75);
+    int i;
+    otf_escape_result res = calibrate(r, NULL, per_ramp, 30);
+    for (i = 0; i < 30; ++i) mean += r->truth[i] / 30;
+    for (i = 0; i < 30; ++i) sd += (r->truth[i] - mean) * (r->truth[i] - mean) / 29;
+    sd = sqrt(sd);
+    for (i = 0; i < 30; ++i) worst = fmax(worst, fabs(per_ramp[i] - r->truth[i]) / r->truth[i]);
+    ck_assert_int_eq(res.converged, 1);
+    ck_assert_int_eq(res.ramp_count, 30);
+    ck_assert_int_eq(res.escaped_count, 30);
+    /* Each detected escape lies within 6 % of that ramp's F/gamma: Brownian kicks let a bead
+     * out a little early, and crossing the force maximum takes tens of ms while the ramp
+     * rises (SPEC 6: escape depends on ramp rate). */
+    ck_assert_msg(worst < 0.06, "worst per-ramp error %g", worst);
+    /* The fit reproduces the sample it saw: median and spread within 3 % and 15 %. */
+    ck_assert_msg(fabs(res.escape_velocity_um_s - mean) < 0.03 * mean, "median %g, truth %g",
+                  res.escape_velocity_um_s, mean);
+    ck_assert_msg(fabs(res.escape_velocity_spread_um_s - sd) < 0.15 * sd, "spread %g, truth %g",
+                  res.escape_velocity_spread_um_s, sd);
+    /* Its error is about sd / sqrt(30) and the interval contains the median. */
+    ck_assert_double_eq_tol(res.escape_velocity_err_um_s, sd / sqrt(30.0), 0.4 * sd / sqrt(30.0));
+    ck_assert(res.escape_velocity_low_um_s < res.escape_velocity_um_s &&
+              res.escape_velocity_um_s < res.escape_velocity_high_um_s);
+    ck_assert(res.escape_velocity_spread_low_um_s < res.escape_velocity_spread_um_s &&
+              res.escape_velocity_spread_um_s < res.escape_velocity_spread_high_um_s);
+    /* Escape force gamma v and the drag-method stiffness (10 pN/um; the Gaussian well is
+     * softer than Hooke by up to 1.7 % at 30 % of escape). */
+    ck_assert_double_eq_tol(res.escape_force_pN, gamma * res.escape_velocity_um_s, 1e-12);
+    ck_assert_double_eq_tol(res.escape_force_pN, 3.3, 0.1);
+    ck_assert_msg(fabs(res.stiffness_pN_per_um - 10.0) < 0.3, "stiffness %g +- %g",
+                  res.stiffness_pN_per_um, res.stiffness_err_pN_per_um);
+    ck_assert(res.stiffness_err_pN_per_um > 0 && res.stiffness_err_pN_per_um < 0.3);
+    /* Limits at the paper's working height (h/r = 1.1): v_bulk / 2.36, a governor below it,
+     * and the haptic damping clamped to the Phantom Omni's stable 0.005 N s/mm (SPEC 4). */
+    ck_assert_double_eq_tol(res.faxen_factor, 2.3603, 1e-4);
+    ck_assert_double_eq_tol(res.max_velocity_um_s, res.escape_velocity_um_s / res.faxen_factor, 1e-9);
+    ck_assert(res.governor_velocity_um_s < res.max_velocity_um_s);
+    ck_assert_double_eq_tol(res.governor_velocity_um_s,
+                            (res.escape_velocity_um_s - 2.326 * res.escape_velocity_spread_um_s) /
+                                res.faxen_factor, 0.01);
+    ck_assert(res.haptic_damping_Ns_per_mm == 0.005);
+    free(r);
+}
+END_TEST
+
+/* The logistic model, a safety margin and a higher damping limit; and ramps that end below
+ * escape are censored, not dropped: the fit still finds the median. */
+START_TEST(escape_options_and_censoring) {
+    ramps *r = make_ramps(30, 12);
+    otf_escape_options o;
+    otf_escape_result normal, logistic, censored;
+    size_t i, kept = 0;
+    OTF_ASSERT_OK(otf_escape_options_init(&o, sizeof o));
+    normal = calibrate(r, &o, NULL, 0);
+    o.distribution = OTF_ESCAPE_LOGISTIC;
+    o.safety_margin = 0.2;
+    o.max_stable_damping_Ns_per_mm = 1.0;
+    logistic = calibrate(r, &o, NULL, 0);
+    ck_assert_int_eq(logistic.converged, 1);
+    ck_assert_double_eq_tol(logistic.escape_velocity_um_s, normal.escape_velocity_um_s, 2.0);
+    ck_assert_double_eq_tol(logistic.max_velocity_um_s,
+                            0.8 * logistic.escape_velocity_um_s / logistic.faxen_factor, 1e-9);
+    /* 2 N over the stylus speed limit (SPEC 4: b = 2 N / 70 mm/s at 42 um/s). */
+    ck_assert_double_eq_tol(logistic.haptic_damping_Ns_per_mm,
+                            2.0 / (logistic.max_velocity_um_s * 1000.0 / 600.0), 1e-12);
+    /* Cut every ramp at 100 um/s: about half never escape. */
+    for (i = 0; i < r->n; ++i) {
+        if (r->v[i] > 100.0) continue;
+        r->ramp[kept] = r->ramp[i];
+        r->t[kept] = r->t[i];
+        r->v[kept] = r->v[i];
+        r->ox[kept] = r->ox[i];
+        r->oy[kept] = r->oy[i];
+        ++kept;
+    }
+    r->n = kept;
+    censored = calibrate(r, NULL, NULL, 0);
+    ck_assert_int_eq(censored.converged, 1);
+    ck_assert_int_lt(censored.escaped_count, 25);
+    ck_assert_int_gt(censored.escaped_count, 5);
+    ck_assert_msg(fabs(censored.escape_velocity_um_s - normal.escape_velocity_um_s) <
+                      3 * censored.escape_velocity_err_um_s,
+                  "censored median %g +- %g, full %g", censored.escape_velocity_um_s,
+                  censored.escape_velocity_err_um_s, normal.escape_velocity_um_s);
+    free(r);
+}
+END_TEST
+
+/* The calibration makes a trap model that escapes where the ramps did. */
+START_TEST(escape_to_trap_model) {
+    ramps *r = make_ramps(20, 13);
+    otf_escape_result res = calibrate(r, NULL, NULL, 0);
+    otf_trap_options t;
+    otf_trap *trap = NULL;
+    OTF_ASSERT_OK(otf_trap_options_init(&t, sizeof t));
+    OTF_ASSERT_OK(otf_escape_trap_options(&t, &res, NULL));
+    ck_assert(t.escape_force_pN == res.escape_force_pN);
+    ck_assert(t.stiffness_x_pN_per_um == res.stiffness_pN_per_um);
+    ck_assert(t.height_um == 1.925);
+    ck_assert(t.stiffness_z_pN_per_um == 2.5); /* kept */
+    OTF_ASSERT_OK(otf_trap_new(&trap, &t));
+    otf_trap_free(trap);
+    res.converged = 0;
+    OTF_ASSERT_FAILS(otf_escape_trap_options(&t, &res, NULL), OTF_E_DOMAIN, "did not converge");
+    free(r);
+}
+END_TEST
+
+START_TEST(escape_bad_input) {
+    ramps *r = make_ramps(4, 14);
+    otf_escape_options o;
+    otf_escape_result res;
+    double small[2];
+    memset(&res, 0, sizeof res);
+    res.struct_size = sizeof res;
+    OTF_ASSERT_FAILS(otf_escape_calibrate(&res, NULL, 0, NULL, r->ramp, r->t, r->v, r->ox, r->oy, 0),
+                     OTF_E_DOMAIN, "at least 3 escapes");
+    OTF_ASSERT_FAILS(otf_escape_calibrate(NULL, NULL, 0, NULL, r->ramp, r->t, r->v, r->ox, r->oy, r->n),
+                     OTF_E_NULL, "out");
+    OTF_ASSERT_FAILS(otf_escape_calibrate(&res, NULL, 0, NULL, r->ramp, NULL, r->v, r->ox, r->oy, r->n),
+                     OTF_E_NULL, "t_s");
+    OTF_ASSERT_FAILS(otf_escape_calibrate(&res, small, 2, NULL, r->ramp, r->t, r->v, r->ox, r->oy, r->n),
+                     OTF_E_CAPACITY, "out_ramp_escape_um_s");
+    OTF_ASSERT_OK(otf_escape_options_init(&o, sizeof o));
+    o.working_height_um = 1.5;
+    OTF_ASSERT_FAILS(otf_escape_calibrate(&res, NULL, 0, &o, r->ramp, r->t, r->v, r->ox, r->oy, r->n),
+                     OTF_E_DOMAIN, "height_um");
+    OTF_ASSERT_OK(otf_escape_options_init(&o, sizeof o));
+    o.radius_um = -1;
+    OTF_ASSERT_FAILS(otf_escape_calibrate(&res, NULL, 0, &o, r->ramp, r->t, r->v, r->ox, r->oy, r->n),
+                     OTF_E_DOMAIN, "radius_um");
+    OTF_ASSERT_OK(otf_escape_options_init(&o, sizeof o));
+    o.distribution = 7;
+    OTF_ASSERT_FAILS(otf_escape_calibrate(&res, NULL, 0, &o, r->ramp, r->t, r->v, r->ox, r->oy, r->n),
+                     OTF_E_INVALID_ARG, "distribution");
+    OTF_ASSERT_OK(otf_escape_options_init(&o, sizeof o));
+    o.confidence = 1.0;
+    OTF_ASSERT_FAILS(otf_escape_calibrate(&res, NULL, 0, &o, r->ramp, r->t, r->v, r->ox, r->oy, r->n),
+                     OTF_E_DOMAIN, "confidence");
+    r->v[3] = NAN;
+    OTF_ASSERT_FAILS(otf_escape_calibrate(&res, NULL, 0, NULL, r->ramp, r->t, r->v, r->ox, r->oy, r->n),
+                     OTF_E_INVALID_ARG, "sample 3");
+    r->v[3] = 1.0;
+    r->ox[5] = INFINITY;
+    OTF_ASSERT_FAILS(otf_escape_calibrate(&res, NULL, 0, NULL, r->ramp, r->t, r->v, r->ox, r->oy, r->n),
+                     OTF_E_INVALID_ARG, "sample 5");
+    r->ox[5] = 0.0;
+    /* No ramp reaches escape: nothing to fit, said so. */
+    OTF_ASSERT_FAILS(otf_escape_calibrate(&res, NULL, 0, NULL, r->ramp, r->t, r->v, r->ox, r->oy, 40),
+                     OTF_E_DOMAIN, "escaped");
+    /* A lone sample is no ramp. */
+    r->ramp[0] = 99;
+    OTF_ASSERT_FAILS(otf_escape_calibrate(&res, NULL, 0, NULL, r->ramp, r->t, r->v, r->ox, r->oy, r->n),
+                     OTF_E_DOMAIN, "ramp 99");
+    free(r);
+}
+END_TEST
+
+/* ---- heights ------------------------------------------------------------------------- */
+
+static double faxen(double r, double h) {
+    double f = 0;
+    OTF_ASSERT_OK(otf_physics_wall_factor(&f, OTF_WALL_PARALLEL, r, h));
+    return f;
+}
+
+START_TEST(heights_exact_and_noisy) {
+    double h[8] = {0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0}, v[8], residuals[8];
+    otf_test_rng rng = {5};
+    otf_height_fit fit;
+    int i, trial;
+    memset(&fit, 0, sizeof fit);
+    fit.struct_size = sizeof fit;
+    for (i = 0; i < 8; ++i) v[i] = 100.0 / faxen(1.75, h[i] + 1.6);
+    OTF_ASSERT_OK(otf_height_fit_escapes(&fit, residuals, 8, 1.75, h, v, 8));
+    ck_assert_int_eq(fit.converged, 1);
+    ck_assert_double_eq_tol(fit.bulk_escape_velocity_um_s, 100.0, 1e-5);
+    ck_assert_double_eq_tol(fit.height_offset_um, 1.6, 1e-6);
+    ck_assert(fit.rms_residual_um_s < 1e-6);
+    /* 2 % noise, many times: within 4 standard errors each time. */
+    for (trial = 0; trial < 50; ++trial) {
+        double truth = otf_test_uniform(&rng, 1.3, 3.0); /* h > r at h[0] */
+        for (i = 0; i < 8; ++i) v[i] = 100.0 / faxen(1.75, h[i] + truth) * (1 + 0.02 * otf_test_normal(&rng));
+        OTF_ASSERT_OK(otf_height_fit_escapes(&fit, residuals, 8, 1.75, h, v, 8));
+        ck_assert_int_eq(fit.converged, 1);
+        ck_assert_msg(fabs(fit.height_offset_um - truth) < 4 * fit.height_offset_err_um,
+                      "offset %g +- %g, truth %g", fit.height_offset_um, fit.height_offset_err_um, truth);
+        ck_assert(fabs(fit.bulk_escape_velocity_um_s - 100) < 4 * fit.bulk_escape_velocity_err_um_s);
+        ck_assert_double_eq_tol(residuals[0], v[0] - fit.bulk_escape_velocity_um_s /
+                                                        faxen(1.75, h[0] + fit.height_offset_um), 1e-9);
+    }
+}
+END_TEST
+
+START_TEST(heights_bad_input) {
+    double h[4] = {1, 2, 3, 4}, v[4] = {40, 60, 70, 80}, flat[4] = {2, 2, 2, 2}, res[4];
+    otf_height_fit fit;
+    memset(&fit, 0, sizeof fit);
+    fit.struct_size = sizeof fit;
+    OTF_ASSERT_FAILS(otf_height_fit_escapes(&fit, NULL, 0, 1.75, h, v, 2), OTF_E_DOMAIN, "at least 3");
+    OTF_ASSERT_FAILS(otf_height_fit_escapes(&fit, NULL, 0, -1.0, h, v, 4), OTF_E_DOMAIN, "radius_um");
+    OTF_ASSERT_FAILS(otf_height_fit_escapes(&fit, NULL, 0, 1.75, flat, v, 4), OTF_E_DOMAIN, "same");
+    OTF_ASSERT_FAILS(otf_height_fit_escapes(&fit, res, 3, 1.75, h, v, 4), OTF_E_CAPACITY, "out_residuals");
+    OTF_ASSERT_FAILS(otf_height_fit_escapes(&fit, NULL, 0, 1.75, NULL, v, 4), OTF_E_NULL, "nominal");
+    v[1] = NAN;
+    OTF_ASSERT_FAILS(otf_height_fit_escapes(&fit, NULL, 0, 1.75, h, v, 4), OTF_E_INVALID_ARG, "point 1");
+    v[1] = -5;
+    OTF_ASSERT_FAILS(otf_height_fit_escapes(&fit, NULL, 0, 1.75, h, v, 4), OTF_E_DOMAIN, "point 1");
+    /* Speeds that do not fall toward the glass cannot pin the offset: flagged, not trusted. */
+    v[0] = v[1] = v[2] = v[3] = 100.0;
+    OTF_ASSERT_OK(otf_height_fit_escapes(&fit, NULL, 0, 1.75, h, v, 4));
+    ck_assert_int_eq(fit.converged, 0);
+}
+END_TEST
+
+/* ---- power spectrum ------------------------------------------------------------------- */
+
+static otf_psd_result psd(const double *x, size_t n, double fs, const otf_psd_options *o) {
+    otf_psd_result r;
+    memset(&r, 0, sizeof r);
+    r.struct_size = sizeof r;
+    OTF_ASSERT_OK(otf_psd_calibrate(&r, o, x, n, fs));
+    return r;
+}
+
+/* Point-sampled 50 kHz, fitted up to 23 kHz: the case where an aliasing-free Lorentzian is
+ * 32 % off. A 0.5 um bead at 100 pN/um: f_c = 1686 Hz. Ours is within 1 %. */
+START_TEST(psd_point_sampled_aliasing) {
+    const size_t n = 1000000;
+    const double fs = 50000, r_um = 0.5, kappa = 100.0;
+    double *x = malloc(n * sizeof *x), gamma = bulk_gamma(r_um);
+    const double fc = kappa / (2 * 3.14159265358979 * gamma), D = otf_test_kT(20.0) / gamma;
+    otf_test_rng rng = {21};
+    otf_psd_options o;
+    otf_psd_result r;
+    ck_assert_ptr_nonnull(x);
+    otf_test_ou_trace(x, n, fc, D, fs, 0.0, 1, &rng);
+    OTF_ASSERT_OK(otf_psd_options_init(&o, sizeof o));
+    o.radius_um = r_um;
+    o.fit_max_hz = 23000;
+    r = psd(x, n, fs, &o);
+    ck_assert_int_eq(r.converged, 1);
+    ck_assert_msg(fabs(r.stiffness_pN_per_um / kappa - 1) < 0.01, "kappa %g +- %g", r.stiffness_pN_per_um,
+                  r.stiffness_err_pN_per_um);
+    ck_assert(fabs(r.stiffness_pN_per_um - kappa) < 4 * r.stiffness_err_pN_per_um);
+    ck_assert(r.stiffness_err_pN_per_um < 0.01 * kappa);
+    ck_assert_msg(fabs(r.diffusion_um2_per_s / D - 1) < 0.01, "D %g, truth %g", r.diffusion_um2_per_s, D);
+    ck_assert_double_eq_tol(r.diffusion_expected_um2_per_s, D, 1e-12);
+    ck_assert_msg(fabs(r.equipartition_stiffness_pN_per_um / kappa - 1) < 4 * r.equipartition_stiffness_err_pN_per_um / kappa,
+                  "equipartition %g +- %g", r.equipartition_stiffness_pN_per_um, r.equipartition_stiffness_err_pN_per_um);
+    ck_assert_int_ge(r.block_count, 32);
+    free(x);
+}
+END_TEST
+
+/* Camera data: 100 frames/s with 10 ms exposure, the paper's bead at 5 pN/um (f_c 24 Hz).
+ * With the exposure term the fit recovers kappa; without it, it is far off. Near the glass
+ * (h/r 1.5) the wall-corrected gamma gives the right kappa too. */
+START_TEST(psd_camera_blur_and_wall) {
+    const size_t n = 60000;
+    const double fs = 100, kappa = 5.0, h = 1.5 * 1.75;
+    double *x = malloc(n * sizeof *x);
+    const double gamma = bulk_gamma(1.75) * faxen(1.75, h);
+    const double fc = kappa / (2 * 3.14159265358979 * gamma), D = otf_test_kT(20.0) / gamma;
+    otf_test_rng rng = {22};
+    otf_psd_options o;
+    otf_psd_result blurred, naive;
+    ck_assert_ptr_nonnull(x);
+    otf_test_ou_trace(x, n, fc, D, fs, 0.01, 64, &rng);
+    OTF_ASSERT_OK(otf_psd_options_init(&o, sizeof o));
+    o.height_um = h;
+    o.camera_exposure_s = 0.01;
+    blurred = psd(x, n, fs, &o);
+    ck_assert_int_eq(blurred.converged, 1);
+    ck_assert_msg(fabs(blurred.stiffness_pN_per_um / kappa - 1) < 0.03, "kappa %g +- %g",
+                  blurred.stiffness_pN_per_um, blurred.stiffness_err_pN_per_um);
+    ck_assert(fabs(blurred.stiffness_pN_per_um - kappa) < 4 * blurred.stiffness_err_pN_per_um);
+    ck_assert_double_eq_tol(blurred.drag_pN_s_per_um, gamma, 1e-12);
+    o.camera_exposure_s = 0.0;
+    naive = psd(x, n, fs, &o);
+    ck_assert_msg(fabs(naive.stiffness_pN_per_um / kappa - 1) > 0.1, "naive kappa %g", naive.stiffness_pN_per_um);
+    free(x);
+}
+END_TEST
+
+START_TEST(psd_spectrum_for_plots) {
+    const size_t n = 8192;
+    double *x = malloc(n * sizeof *x), f[200], p[200], m[200];
+    size_t count = 0, k;
+    otf_test_rng rng = {23};
+    otf_psd_options o;
+    ck_assert_ptr_nonnull(x);
+    otf_test_ou_trace(x, n, 50.0, 0.12, 1000.0, 0.0, 1, &rng);
+    OTF_ASSERT_OK(otf_psd_options_init(&o, sizeof o));
+    OTF_ASSERT_OK(otf_psd_spectrum(NULL, NULL, NULL, 0, &count, &o, x, n, 1000.0));
+    ck_assert_uint_eq(count, 256 / 2 - 1); /* 8192 / 32 blocks = 256 samples a block */
+    OTF_ASSERT_FAILS(otf_psd_spectrum(f, p, m, 100, &count, &o, x, n, 1000.0), OTF_E_CAPACITY, "out_frequency_hz");
+    OTF_ASSERT_OK(otf_psd_spectrum(f, p, m, 200, &count, &o, x, n, 1000.0));
+    for (k = 0; k < count; ++k) {
+        ck_assert_double_eq_tol(f[k], (k + 1) * 1000.0 / 256, 1e-9);
+        ck_assert(p[k] > 0 && m[k] > 0);
+    }
+    ck_assert(m[0] > m[count - 1]);
+    free(x);
+}
+END_TEST
+
+START_TEST(psd_bad_input) {
+    double x[1024];
+    otf_psd_options o;
+    otf_psd_result r;
+    int i;
+    otf_test_rng rng = {24};
+    for (i = 0; i < 1024; ++i) x[i] = otf_test_normal(&rng);
+    memset(&r, 0, sizeof r);
+    r.struct_size = sizeof r;
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&r, NULL, x, 100, 1000.0), OTF_E_DOMAIN, "512");
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&r, NULL, x, 1024, 0.0), OTF_E_DOMAIN, "sample_rate_hz");
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&r, NULL, NULL, 1024, 1000.0), OTF_E_NULL, "x_um");
+    OTF_ASSERT_OK(otf_psd_options_init(&o, sizeof o));
+    o.camera_exposure_s = 0.01;
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&r, &o, x, 1024, 1000.0), OTF_E_DOMAIN, "frame interval");
+    OTF_ASSERT_OK(otf_psd_options_init(&o, sizeof o));
+    o.height_um = 1.0;
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&r, &o, x, 1024, 1000.0), OTF_E_DOMAIN, "height_um");
+    OTF_ASSERT_OK(otf_psd_options_init(&o, sizeof o));
+    o.block_length = 512;
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&r, &o, x, 1024, 1000.0), OTF_E_DOMAIN, "block_length");
+    OTF_ASSERT_OK(otf_psd_options_init(&o, sizeof o));
+    o.fit_min_hz = 400;
+    o.fit_max_hz = 410;
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&r, &o, x, 1024, 1000.0), OTF_E_DOMAIN, "at least 8");
+    x[10] = NAN;
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&r, NULL, x, 1024, 1000.0), OTF_E_INVALID_ARG, "x_um[10]");
+    for (i = 0; i < 1024; ++i) x[i] = 0.25;
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&r, NULL, x, 1024, 1000.0), OTF_E_DOMAIN, "constant");
+}
+END_TEST
+
+int main(void) {
+    Suite *s = suite_create("calibration");
+    TCase *tc = tcase_create("core");
+    tcase_set_timeout(tc, 300);
+    tcase_add_test(tc, escape_recovers_truth);
+    tcase_add_test(tc, escape_options_and_censoring);
+    tcase_add_test(tc, escape_to_trap_model);
+    tcase_add_test(tc, escape_bad_input);
+    tcase_add_test(tc, heights_exact_and_noisy);
+    tcase_add_test(tc, heights_bad_input);
+    tcase_add_test(tc, psd_point_sampled_aliasing);
+    tcase_add_test(tc, psd_camera_blur_and_wall);
+    tcase_add_test(tc, psd_spectrum_for_plots);
+    tcase_add_test(tc, psd_bad_input);
+    suite_add_tcase(s, tc);
+    return otf_test_run(s);
+}
