@@ -85,3 +85,83 @@ otf_tool_test(calibrate_hot_water 3 "0 to 100 C" ${CALIBRATE} viscosity --temper
 otf_tool_test(calibrate_nan 3 "must be finite" ${CALIBRATE} viscosity --temperature-c nan)
 otf_tool_test(calibrate_negative_radius 3 "radius_um is -1" ${CALIBRATE} limits --radius-um -1)
 otf_tool_test(calibrate_bad_pixel 3 "pixel_size_um is 0" ${CALIBRATE} limits --pixel-size-um 0)
+
+# The data commands on the example files in tests/data (known truth, tests/data/README.md).
+set(DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set(LEARN $<TARGET_FILE:otf-learn>)
+set(ESCAPE_ARGS escape ${DATA}/ramps.csv --radius-um 1.75 --temperature-c 20 --height-um 1.925)
+otf_tool_test(calibrate_escape 0
+              "\"escape_velocity_um_s\": (9[5-9]|10[0-4])\\.[0-9]+.*\"stiffness_pN_per_um\": (9\\.[5-9]|10\\.[0-4])[0-9]*.*\"faxen_factor\": 2\\.360.*\"haptic_damping_Ns_per_mm\": 0\\.005"
+              ${CALIBRATE} ${ESCAPE_ARGS} --json)
+otf_tool_test(calibrate_escape_plot 0 "escape speed \\(median\\) +9[0-9]\\.[0-9]+ +um/s"
+              ${CALIBRATE} ${ESCAPE_ARGS} --plot ${CMAKE_CURRENT_BINARY_DIR}/escape.png)
+otf_tool_test(calibrate_escape_logistic 0 "\"escape_velocity_spread_um_s\": "
+              ${CALIBRATE} ${ESCAPE_ARGS} --distribution logistic --json)
+otf_tool_test(calibrate_escape_bad_distribution 2 "--distribution takes 'normal' or 'logistic'"
+              ${CALIBRATE} ${ESCAPE_ARGS} --distribution weibull)
+otf_tool_test(calibrate_escape_negative_radius 3 "radius_um is -1"
+              ${CALIBRATE} escape ${DATA}/ramps.csv --radius-um -1 --temperature-c 20 --height-um 1.925)
+otf_tool_test(calibrate_escape_height_below_radius 3 "height_um \\(1\\.5\\) must exceed radius_um"
+              ${CALIBRATE} escape ${DATA}/ramps.csv --radius-um 1.75 --temperature-c 20 --height-um 1.5)
+otf_tool_test(calibrate_escape_fractional_ramp 3 "fractional_ramp\\.csv:2, column ramp: 1\\.5 is not a whole number"
+              ${CALIBRATE} escape ${DATA}/bad/fractional_ramp.csv --radius-um 1.75 --temperature-c 20 --height-um 1.925)
+otf_tool_test(calibrate_escape_wrong_columns 3 "trials\\.csv:1: missing column 'ramp'"
+              ${CALIBRATE} escape ${DATA}/trials.csv --radius-um 1.75 --temperature-c 20 --height-um 1.925)
+otf_tool_test(calibrate_escape_no_file 2 "escape needs an input file"
+              ${CALIBRATE} escape --radius-um 1.75)
+otf_tool_test(calibrate_escape_missing_file 3 "nonexistent\\.csv: cannot open"
+              ${CALIBRATE} escape ${DATA}/nonexistent.csv --radius-um 1.75 --temperature-c 20 --height-um 1.925)
+otf_tool_test(calibrate_heights 0
+              "\"bulk_escape_velocity_um_s\": (9[7-9]|10[0-2])\\.[0-9]+.*\"height_offset_um\": 1\\.[4-7][0-9]*.*\"rms_residual_um_s\": "
+              ${CALIBRATE} heights ${DATA}/heights.csv --radius-um 1.75 --json)
+otf_tool_test(calibrate_heights_plot 0 "height offset of the focus +1\\.[0-9]+ +um"
+              ${CALIBRATE} heights ${DATA}/heights.csv --radius-um 1.75 --plot ${CMAKE_CURRENT_BINARY_DIR}/heights.png)
+otf_tool_test(calibrate_heights_negative_speed 3 "negative_speed\\.csv:3, column escape_velocity_um_s: -60 must be positive"
+              ${CALIBRATE} heights ${DATA}/bad/negative_speed.csv --radius-um 1.75)
+otf_tool_test(calibrate_psd 0
+              "\"stiffness_pN_per_um\": (9\\.|10\\.)[0-9]+, \"stiffness_err_pN_per_um\": 0\\.[0-9]+, \"corner_frequency_hz\": (4[5-9]|5[0-2])\\.[0-9]+.*\"y_stiffness_pN_per_um\": 1[12]\\.[0-9]+"
+              ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --json)
+otf_tool_test(calibrate_psd_plot 0 "corner frequency +4[0-9]\\.[0-9]+ +Hz"
+              ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20
+              --plot ${CMAKE_CURRENT_BINARY_DIR}/psd.png)
+otf_tool_test(calibrate_psd_height_below_radius 3 "height_um \\(1\\) must exceed radius_um"
+              ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --height-um 1)
+otf_tool_test(calibrate_psd_too_few 3 "at least 512 samples"
+              ${CALIBRATE} psd ${DATA}/bad/short_trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20)
+otf_tool_test(calibrate_psd_blur_too_long 3 "longer than the frame interval"
+              ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --camera-exposure-s 0.01)
+otf_tool_test(calibrate_psd_needs_rate 2 "psd needs --sample-rate-hz"
+              ${CALIBRATE} psd ${DATA}/trace.csv --radius-um 1.75 --temperature-c 20)
+
+# otf-learn
+otf_tool_test(learn_json 0
+              "\"a\": 0\\.5[0-9]*, .*\"b\": 0\\.2[0-9]*, .*\"c\": 0\\.5[0-9]*, .*\"r2\": 0\\.9[0-9]*, \"steady_state_trial\": 1[2-5], "
+              ${LEARN} ${DATA}/trials.csv --json)
+otf_tool_test(learn_table_and_plot 0 "steady-state trial +1[2-5]"
+              ${LEARN} ${DATA}/trials.csv --plot ${CMAKE_CURRENT_BINARY_DIR}/learn.png)
+otf_tool_test(learn_tolerance 0 "\"steady_state_trial\": [5-9], "
+              ${LEARN} ${DATA}/trials.csv --tolerance 0.2 --json)
+otf_tool_test(learn_help 0 "^usage: otf-learn" ${LEARN} --help)
+otf_tool_test(learn_version 0 "^otf-learn \\(otforce\\) ${PROJECT_VERSION}$" ${LEARN} --version)
+otf_tool_test(learn_no_file 2 "otf-learn needs an input file" ${LEARN} --json)
+otf_tool_test(learn_bad_tolerance 3 "relative_tolerance is 2" ${LEARN} ${DATA}/trials.csv --tolerance 2)
+otf_tool_test(learn_plot_not_png 2 "ending in \\.png" ${LEARN} ${DATA}/trials.csv --plot out.jpg)
+otf_tool_test(learn_missing_column 3 "missing_column\\.csv:1: missing column 'value'"
+              ${LEARN} ${DATA}/bad/missing_column.csv)
+otf_tool_test(learn_text_in_number 3 "text_in_number\\.csv:3, column 2 \\(value\\): 'abc' is not a number"
+              ${LEARN} ${DATA}/bad/text_in_number.csv)
+otf_tool_test(learn_nan 3 "nan\\.csv:3, column 2 \\(value\\): 'nan' is not a finite number"
+              ${LEARN} ${DATA}/bad/nan.csv)
+otf_tool_test(learn_extra_field 3 "extra_field\\.csv:3: 3 fields. the header has 2"
+              ${LEARN} ${DATA}/bad/extra_field.csv)
+otf_tool_test(learn_empty 3 "empty\\.csv: the file is empty" ${LEARN} ${DATA}/bad/empty.csv)
+otf_tool_test(learn_too_few 3 "too_few\\.csv: 3 distinct trials. the fit needs at least 4"
+              ${LEARN} ${DATA}/bad/too_few.csv)
+# A straight line has no exponential decay: the best estimate goes to stderr, exit 1.
+otf_tool_test(learn_not_converged 1 "did not converge"
+              ${LEARN} ${DATA}/bad/straight_line.csv --json)
+
+# The generator of the example files in tests/data (run by hand; its outputs are committed).
+add_executable(make_example_data support/make_example_data.c)
+target_include_directories(make_example_data PRIVATE support)
+target_link_libraries(make_example_data PRIVATE otforce::otforce PkgConfig::CHECK m)

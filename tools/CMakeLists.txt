@@ -1,9 +1,21 @@
 # Command-line tools. They use libotforce only through its public C API, like any lab's code.
-add_library(otf_cli STATIC cli/cli.cpp cli/progress.cpp)
-target_include_directories(otf_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(otf_cli PUBLIC otforce::otforce)
+# OpenCV draws the --plot PNGs. Debian's -dev packages for single modules ship no CMake
+# package, so find the headers and the three libraries directly.
+find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+find_library(OPENCV_CORE_LIB opencv_core REQUIRED)
+find_library(OPENCV_IMGPROC_LIB opencv_imgproc REQUIRED)
+find_library(OPENCV_IMGCODECS_LIB opencv_imgcodecs REQUIRED)
 
-add_executable(otf-calibrate otf-calibrate/main.cpp)
+add_library(otf_cli STATIC cli/cli.cpp cli/progress.cpp cli/csv.cpp cli/plot.cpp)
+target_include_directories(otf_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(otf_cli SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(otf_cli PUBLIC otforce::otforce
+  PRIVATE ${OPENCV_IMGCODECS_LIB} ${OPENCV_IMGPROC_LIB} ${OPENCV_CORE_LIB})
+
+add_executable(otf-calibrate otf-calibrate/main.cpp otf-calibrate/fits.cpp)
 target_link_libraries(otf-calibrate PRIVATE otf_cli)
 
-install(TARGETS otf-calibrate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+add_executable(otf-learn otf-learn/main.cpp)
+target_link_libraries(otf-learn PRIVATE otf_cli)
+
+install(TARGETS otf-calibrate otf-learn RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -46,25 +46,51 @@ double Args::number(const std::string& name, double fallback) const {
     return value;
 }
 
+std::string Args::text(const std::string& name, const std::string& fallback) const {
+    const auto it = values_.find(name);
+    return it == values_.end() ? fallback : it->second;
+}
+
 double Args::number(const std::string& name, const std::string& command) const {
     if (values_.count(name) == 0) throw UsageError(command + " needs --" + name);
     return number(name, 0.0);
 }
 
-void print_report(const std::vector<Row>& rows, bool json) {
+void print_report(const std::vector<Row>& rows, bool json) { print_report_to(stdout, rows, json); }
+
+void print_report_to(std::FILE* out, const std::vector<Row>& rows, bool json) {
     if (json) {
-        std::printf("{");
+        std::fprintf(out, "{");
         for (std::size_t i = 0; i < rows.size(); ++i)
-            std::printf("%s\"%s\": %.17g", i ? ", " : "", rows[i].key.c_str(), rows[i].value);
-        std::printf("}\n");
+            std::fprintf(out, "%s\"%s\": %.17g", i ? ", " : "", rows[i].key.c_str(), rows[i].value);
+        std::fprintf(out, "}\n");
         return;
     }
     std::size_t width = 0;
     for (const Row& r : rows) width = std::max(width, r.label.size());
     for (const Row& r : rows) {
-        std::printf("%-*s  %12.6g", static_cast<int>(width), r.label.c_str(), r.value);
-        std::printf(r.unit.empty() ? "\n" : "  %s\n", r.unit.c_str());
+        std::fprintf(out, "%-*s  %12.6g", static_cast<int>(width), r.label.c_str(), r.value);
+        std::fprintf(out, r.unit.empty() ? "\n" : "  %s\n", r.unit.c_str());
     }
+}
+
+Exit emit(const char* tool, const Report& report, bool json) {
+    if (report.converged) {
+        print_report(report.rows, json);
+        return exit_ok;
+    }
+    std::fprintf(stderr, "%s: the fit did not converge; its best estimate, which is not a "
+                         "calibration:\n", tool);
+    print_report_to(stderr, report.rows, json);
+    return exit_failure;
+}
+
+std::string take_input(std::vector<std::string>& words, const std::string& command) {
+    if (words.empty() || words.front().rfind("--", 0) == 0)
+        throw UsageError(command + " needs an input file");
+    std::string path = words.front();
+    words.erase(words.begin());
+    return path;
 }
 
 void check(int status) {

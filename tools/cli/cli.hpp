@@ -6,6 +6,7 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace otf::cli {
@@ -33,6 +34,9 @@ public:
     double number(const std::string& name, double fallback) const;
     // A required number: its absence is a usage error naming `command`.
     double number(const std::string& name, const std::string& command) const;
+    // The option as text; `fallback` when absent.
+    std::string text(const std::string& name, const std::string& fallback) const;
+    bool has(const std::string& name) const { return values_.count(name) != 0; }
 
 private:
     std::map<std::string, std::string> values_;
@@ -47,8 +51,26 @@ struct Row {
     double value;
 };
 
+// A tool's result: its rows and whether the fit behind them converged.
+struct Report {
+    Report(std::vector<Row> rows_, bool converged_ = true)  // NOLINT: a plain row list is converged
+        : rows(std::move(rows_)), converged(converged_) {}
+    std::vector<Row> rows;
+    bool converged;
+};
+
+// Prints a converged report on stdout and returns exit_ok. A fit that did not converge is
+// never printed where a script would read it as a calibration: its best estimate goes to
+// stderr under a warning, and the exit code is exit_failure.
+Exit emit(const char* tool, const Report& report, bool json);
+
 // Prints rows as an aligned table, or as one JSON object keyed by Row::key.
 void print_report(const std::vector<Row>& rows, bool json);
+void print_report_to(std::FILE* out, const std::vector<Row>& rows, bool json);
+
+// Removes and returns the input file named right after the command (`otf-learn FILE ...`);
+// its absence is a usage error naming `command`.
+std::string take_input(std::vector<std::string>& words, const std::string& command);
 
 // Throws the right error when a libotforce call did not return OTF_OK.
 void check(int status);

@@ -1,10 +1,12 @@
 // otf-calibrate: trap physics and calibration from the command line.
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "cli/cli.hpp"
+#include "otf-calibrate/fits.hpp"
 #include "otforce/otforce.h"
 
 namespace {
@@ -29,6 +31,29 @@ const char* const usage_text =
     "      the rig's operating limits from the bulk escape speed V: escape force, the\n"
     "      safe stage speed at height H and the matching stylus speed. Defaults are the\n"
     "      paper's rig: R 1.75, H 1.925 (h/r = 1.1), T 20, V 100, P 0.2, S 3.\n"
+    "  escape RAMPS.csv --radius-um R --temperature-c T --height-um H\n"
+    "         [--ramp-height-um HR] [--threshold-um X] [--linear-fraction L]\n"
+    "         [--distribution normal|logistic] [--safety-margin M]\n"
+    "         [--governor-probability P] [--plot OUT.png]\n"
+    "      escape-force calibration from stage ramps. Columns: ramp, t_s,\n"
+    "      stage_velocity_um_s, offset_x_um, offset_y_um (an empty offset marks a lost\n"
+    "      bead). H is the working height; ramps are taken in bulk unless HR is given.\n"
+    "      -> escape_velocity_um_s, escape_velocity_spread_um_s, escape_force_pN,\n"
+    "         stiffness_pN_per_um, faxen_factor, max_velocity_um_s,\n"
+    "         governor_velocity_um_s, haptic_damping_Ns_per_mm (and errors)\n"
+    "  heights ESCAPES.csv --radius-um R [--plot OUT.png]\n"
+    "      bulk escape speed and focus height offset from escape speeds at several\n"
+    "      heights. Columns: nominal_height_um, escape_velocity_um_s.\n"
+    "      -> bulk_escape_velocity_um_s, height_offset_um, rms_residual_um_s\n"
+    "  psd TRACE.csv --sample-rate-hz F --radius-um R --temperature-c T [--height-um H]\n"
+    "         [--camera-exposure-s E] [--fit-min-hz A] [--fit-max-hz B]\n"
+    "         [--block-length N] [--plot OUT.png]\n"
+    "      power-spectrum and equipartition calibration of a position trace. Columns:\n"
+    "      x_um and optionally y_um (its keys start with y_).\n"
+    "      -> stiffness_pN_per_um, stiffness_err_pN_per_um, corner_frequency_hz,\n"
+    "         diffusion_um2_per_s, equipartition_stiffness_pN_per_um (and errors)\n"
+    "\n"
+    "A fit that does not converge prints its best estimate on stderr only, and exits 1.\n"
     "\n"
     "options:\n"
     "  --json       one JSON object with the keys named above, instead of a table\n"
@@ -95,16 +120,26 @@ std::vector<Row> limits(const Args& args) {
 struct Command {
     const char* name;
     std::vector<std::string> options;
-    std::vector<Row> (*compute)(const Args&);
+    std::vector<Row> (*compute)(const Args&);                         // from options alone
+    otf::cli::Report (*fit)(const Args&, const std::string& input);  // from an input file
 };
 
 const Command commands[] = {
-    {"viscosity", {"temperature-c"}, viscosity},
-    {"faxen", {"radius-um", "height-um"}, faxen},
+    {"viscosity", {"temperature-c"}, viscosity, nullptr},
+    {"faxen", {"radius-um", "height-um"}, faxen, nullptr},
     {"limits",
      {"radius-um", "height-um", "temperature-c", "escape-velocity-um-s", "pixel-size-um",
       "px-per-mm"},
-     limits},
+     limits, nullptr},
+    {"escape",
+     {"radius-um", "temperature-c", "height-um", "ramp-height-um", "threshold-um",
+      "linear-fraction", "distribution", "safety-margin", "governor-probability", "plot"},
+     nullptr, otf::calibrate::escape},
+    {"heights", {"radius-um", "plot"}, nullptr, otf::calibrate::heights},
+    {"psd",
+     {"sample-rate-hz", "radius-um", "temperature-c", "height-um", "camera-exposure-s",
+      "fit-min-hz", "fit-max-hz", "block-length", "plot"},
+     nullptr, otf::calibrate::psd},
 };
 
 }  // namespace
@@ -124,11 +159,15 @@ int main(int argc, char** argv) {
         }
         for (const Command& command : commands) {
             if (name != command.name) continue;
-            const Args args({words.begin() + 1, words.end()}, command.options, {"json", "help"});
-            if (args.flag("help")) {
+            std::vector<std::string> rest(words.begin() + 1, words.end());
+            if (std::find(rest.begin(), rest.end(), "--help") != rest.end()) {
                 std::fputs(usage_text, stdout);
                 return otf::cli::exit_ok;
             }
+            const std::string input = command.fit ? otf::cli::take_input(rest, name) : "";
+            const Args args(rest, command.options, {"json", "help"});
+            if (command.fit)
+                return otf::cli::emit("otf-calibrate", command.fit(args, input), args.flag("json"));
             otf::cli::print_report(command.compute(args), args.flag("json"));
             return otf::cli::exit_ok;
         }

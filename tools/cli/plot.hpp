@@ -1,0 +1,31 @@
+// PNG plots of data and fits for the tools' --plot option, drawn with OpenCV: axes with
+// ticks and numbers, axis labels with units, a title and a legend.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace otf::cli {
+
+struct Series {
+    enum class Style { points, line, steps };
+    std::string label;
+    std::vector<double> x, y;
+    Style style = Style::points;
+    unsigned rgb = 0x1f77b4;  // colour as 0xRRGGBB
+};
+
+struct Plot {
+    std::string title, x_label, y_label;
+    bool log_x = false, log_y = false;
+    std::vector<Series> series;
+    std::vector<double> x_markers;        // dashed vertical lines
+    std::vector<std::string> notes;       // lines of text under the legend
+    bool legend_bottom = false;           // legend and notes bottom right instead of top right
+};
+
+// Writes the plot as a PNG; a path that does not end in .png is a usage error, a file
+// that cannot be written a failure.
+void save_plot(const std::string& path, const Plot& plot);
+
+}  // namespace otf::cli

@@ -1,0 +1,122 @@
+// otf-learn: the learning curve y = a exp(-b x) + c of task times against trial number
+// (SPEC section 7; paper Fig. 11).
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "cli/cli.hpp"
+#include "cli/csv.hpp"
+#include "cli/plot.hpp"
+#include "otforce/otforce.h"
+
+namespace {
+
+const char* const usage_text =
+    "usage: otf-learn TRIALS.csv [--tolerance TOL] [--plot OUT.png] [--json]\n"
+    "\n"
+    "Fits y = a exp(-b x) + c to a value (e.g. task time) against trial number x by\n"
+    "least squares (SPEC section 7). Columns: trial, value; several rows of one trial\n"
+    "are averaged. The steady-state trial is the first whole trial where the fitted curve\n"
+    "is within TOL (default 0.05) of its asymptote: |a| exp(-b x) <= TOL c.\n"
+    "\n"
+    "prints (JSON keys): a, b, c, a_err, b_err, c_err (standard errors), r2,\n"
+    "  steady_state_trial (-1 if the curve has no positive asymptote), steady_state_x,\n"
+    "  trials\n"
+    "\n"
+    "A fit that does not converge prints its best estimate on stderr only, and exits 1.\n"
+    "\n"
+    "options:\n"
+    "  --tolerance TOL  relative tolerance of the steady-state criterion, 0 < TOL < 1\n"
+    "  --plot OUT.png   draw the trials, the fit and the steady-state trial\n"
+    "  --json           one JSON object instead of a table\n"
+    "  --help, --version\n"
+    "\n"
+    "exit codes: 0 ok, 1 failure, 2 usage error, 3 bad input\n";
+
+std::string fmt(const char* format, double value) {
+    char text[64];
+    std::snprintf(text, sizeof text, format, value);
+    return text;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    return otf::cli::run("otf-learn", [&] {
+        std::vector<std::string> words(argv + 1, argv + argc);
+        for (const std::string& w : words) {
+            if (w == "--help" || w == "-h") {
+                std::fputs(usage_text, stdout);
+                return otf::cli::exit_ok;
+            }
+            if (w == "--version") {
+                std::printf("otf-learn (otforce) %s\n", otf_version_string());
+                return otf::cli::exit_ok;
+            }
+        }
+        const std::string input = otf::cli::take_input(words, "otf-learn");
+        const otf::cli::Args args(words, {"tolerance", "plot"}, {"json"});
+        const double tolerance = args.number("tolerance", 0.05);
+
+        const otf::cli::Csv csv = otf::cli::Csv::read(input, {{"trial"}, {"value"}});
+        std::map<double, std::pair<double, int>> by_trial;  // trial -> (sum, rows)
+        for (std::size_t i = 0; i < csv.rows(); ++i) {
+            auto& entry = by_trial[csv.column("trial")[i]];
+            entry.first += csv.column("value")[i];
+            entry.second += 1;
+        }
+        std::vector<double> trial, mean;
+        for (const auto& [x, entry] : by_trial) {
+            trial.push_back(x);
+            mean.push_back(entry.first / entry.second);
+        }
+        otf_learning_fit fit{};
+        fit.struct_size = sizeof fit;
+        const int status = otf_learning_fit_curve(&fit, trial.data(), mean.data(), trial.size(), tolerance);
+        if (status == OTF_E_DOMAIN && trial.size() < 4)
+            throw otf::cli::InputError(input + ": " + std::to_string(trial.size()) +
+                                       " distinct trials; the fit needs at least 4");
+        otf::cli::check(status);
+
+        if (args.has("plot")) {
+            otf::cli::Plot plot;
+            plot.title = "Learning curve: y = a exp(-b x) + c";
+            plot.x_label = "trial";
+            plot.y_label = "value (mean per trial)";
+            otf::cli::Series rows{"all rows", csv.column("trial"), csv.column("value"),
+                                  otf::cli::Series::Style::points, 0xaec7e8};
+            otf::cli::Series means{"trial mean", trial, mean, otf::cli::Series::Style::points, 0x1f77b4};
+            otf::cli::Series curve{"fit", {}, {}, otf::cli::Series::Style::line, 0xd62728};
+            for (int i = 0; i <= 300; ++i) {
+                const double x = trial.front() + (trial.back() - trial.front()) * i / 300.0;
+                curve.x.push_back(x);
+                curve.y.push_back(fit.a * std::exp(-fit.b * x) + fit.c);
+            }
+            plot.series = {rows, means, curve};
+            if (fit.steady_state_trial > 0) plot.x_markers = {static_cast<double>(fit.steady_state_trial)};
+            plot.notes = {"a " + fmt("%.3g", fit.a) + ", b " + fmt("%.3g", fit.b) + ", c " + fmt("%.3g", fit.c),
+                          "R^2 " + fmt("%.4f", fit.r2),
+                          "steady from trial " + std::to_string(fit.steady_state_trial) + " (" +
+                              fmt("%g", 100 * tolerance) + " %)"};
+            otf::cli::save_plot(args.text("plot", ""), plot);
+        }
+        return otf::cli::emit(
+            "otf-learn",
+            {{
+                 {"a", "a (amplitude)", "", fit.a},
+                 {"a_err", "  standard error", "", fit.a_err},
+                 {"b", "b (rate)", "per trial", fit.b},
+                 {"b_err", "  standard error", "per trial", fit.b_err},
+                 {"c", "c (asymptote)", "", fit.c},
+                 {"c_err", "  standard error", "", fit.c_err},
+                 {"r2", "R^2", "", fit.r2},
+                 {"steady_state_trial", "steady-state trial", "", static_cast<double>(fit.steady_state_trial)},
+                 {"steady_state_x", "  bound before rounding up", "", fit.steady_state_x},
+                 {"trials", "trials", "", static_cast<double>(trial.size())},
+             },
+             fit.converged == 1},
+            args.flag("json"));
+    });
+}
