@@ -93,6 +93,12 @@ std::string take_input(std::vector<std::string>& words, const std::string& comma
     return path;
 }
 
+std::string format_value(const char* format, double value) {
+    char text[64];
+    std::snprintf(text, sizeof text, format, value);
+    return text;
+}
+
 void check(int status) {
     if (status == OTF_OK) return;
     const std::string message = otf_last_error();

@@ -72,6 +72,9 @@ void print_report_to(std::FILE* out, const std::vector<Row>& rows, bool json);
 // its absence is a usage error naming `command`.
 std::string take_input(std::vector<std::string>& words, const std::string& command);
 
+// One number through a printf format, for plot notes and messages.
+std::string format_value(const char* format, double value);
+
 // Throws the right error when a libotforce call did not return OTF_OK.
 void check(int status);
 

@@ -20,12 +20,6 @@ using cli::Row;
 
 constexpr unsigned data_rgb = 0x1f77b4, fit_rgb = 0xd62728, second_rgb = 0x2ca02c;
 
-std::string fmt(const char* format, double value) {
-    char text[64];
-    std::snprintf(text, sizeof text, format, value);
-    return text;
-}
-
 int distribution_of(const cli::Args& args) {
     const std::string name = args.text("distribution", "normal");
     if (name == "normal") return OTF_ESCAPE_NORMAL;
@@ -66,11 +60,11 @@ void plot_escape(const std::string& path, const otf_escape_result& r, int distri
     plot.series = {data, fit};
     plot.x_markers = {r.escape_velocity_um_s};
     plot.legend_bottom = true;
-    plot.notes = {"median " + fmt("%.1f", r.escape_velocity_um_s) + " +- " +
-                      fmt("%.1f", r.escape_velocity_err_um_s) + " um/s",
-                  "spread " + fmt("%.1f", r.escape_velocity_spread_um_s) + " um/s",
-                  "escape force " + fmt("%.2f", r.escape_force_pN) + " pN",
-                  "stiffness " + fmt("%.2f", r.stiffness_pN_per_um) + " pN/um"};
+    plot.notes = {"median " + otf::cli::format_value("%.1f", r.escape_velocity_um_s) + " +- " +
+                      otf::cli::format_value("%.1f", r.escape_velocity_err_um_s) + " um/s",
+                  "spread " + otf::cli::format_value("%.1f", r.escape_velocity_spread_um_s) + " um/s",
+                  "escape force " + otf::cli::format_value("%.2f", r.escape_force_pN) + " pN",
+                  "stiffness " + otf::cli::format_value("%.2f", r.stiffness_pN_per_um) + " pN/um"};
     cli::save_plot(path, plot);
 }
 
@@ -95,7 +89,7 @@ cli::Report escape(const cli::Args& args, const std::string& input) {
     for (std::size_t i = 0; i < csv.rows(); ++i) {
         const double id = csv.column("ramp")[i];
         if (id != std::floor(id) || std::fabs(id) > 2147483647.0)
-            throw InputError(csv.where(i) + ", column ramp: " + fmt("%g", id) + " is not a whole number");
+            throw InputError(csv.where(i) + ", column ramp: " + otf::cli::format_value("%g", id) + " is not a whole number");
         ramp.push_back(static_cast<std::int32_t>(id));
     }
     std::vector<double> per_ramp(csv.rows());
@@ -134,7 +128,7 @@ cli::Report heights(const cli::Args& args, const std::string& input) {
     const std::vector<double>& v = csv.column("escape_velocity_um_s");
     for (std::size_t i = 0; i < csv.rows(); ++i)
         if (!(v[i] > 0))
-            throw InputError(csv.where(i) + ", column escape_velocity_um_s: " + fmt("%g", v[i]) +
+            throw InputError(csv.where(i) + ", column escape_velocity_um_s: " + otf::cli::format_value("%g", v[i]) +
                              " must be positive");
     std::vector<double> residuals(csv.rows());
     otf_height_fit fit{};
@@ -157,11 +151,11 @@ cli::Report heights(const cli::Args& args, const std::string& input) {
         }
         plot.series = {{"measured", h, v, cli::Series::Style::points, data_rgb}, model};
         plot.legend_bottom = true;
-        plot.notes = {"bulk " + fmt("%.1f", fit.bulk_escape_velocity_um_s) + " +- " +
-                          fmt("%.1f", fit.bulk_escape_velocity_err_um_s) + " um/s",
-                      "offset " + fmt("%.3f", fit.height_offset_um) + " +- " +
-                          fmt("%.3f", fit.height_offset_err_um) + " um",
-                      "rms residual " + fmt("%.2f", fit.rms_residual_um_s) + " um/s"};
+        plot.notes = {"bulk " + otf::cli::format_value("%.1f", fit.bulk_escape_velocity_um_s) + " +- " +
+                          otf::cli::format_value("%.1f", fit.bulk_escape_velocity_err_um_s) + " um/s",
+                      "offset " + otf::cli::format_value("%.3f", fit.height_offset_um) + " +- " +
+                          otf::cli::format_value("%.3f", fit.height_offset_err_um) + " um",
+                      "rms residual " + otf::cli::format_value("%.2f", fit.rms_residual_um_s) + " um/s"};
         cli::save_plot(args.text("plot", ""), plot);
     }
     return {{
@@ -255,8 +249,8 @@ cli::Report psd(const cli::Args& args, const std::string& input) {
             plot.series.push_back({std::string(axis) + " fit", f, model, cli::Series::Style::line,
                                    axis[0] == 'x' ? fit_rgb : 0xff7f0e});
             plot.x_markers.push_back(r.corner_frequency_hz);
-            plot.notes.push_back(std::string(axis) + ": f_c " + fmt("%.1f", r.corner_frequency_hz) +
-                                 " Hz, k " + fmt("%.3g", r.stiffness_pN_per_um) + " pN/um");
+            plot.notes.push_back(std::string(axis) + ": f_c " + otf::cli::format_value("%.1f", r.corner_frequency_hz) +
+                                 " Hz, k " + otf::cli::format_value("%.3g", r.stiffness_pN_per_um) + " pN/um");
         }
     }
     if (args.has("plot")) cli::save_plot(args.text("plot", ""), plot);

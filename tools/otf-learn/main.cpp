@@ -35,12 +35,6 @@ const char* const usage_text =
     "\n"
     "exit codes: 0 ok, 1 failure, 2 usage error, 3 bad input\n";
 
-std::string fmt(const char* format, double value) {
-    char text[64];
-    std::snprintf(text, sizeof text, format, value);
-    return text;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -96,10 +90,10 @@ int main(int argc, char** argv) {
             }
             plot.series = {rows, means, curve};
             if (fit.steady_state_trial > 0) plot.x_markers = {static_cast<double>(fit.steady_state_trial)};
-            plot.notes = {"a " + fmt("%.3g", fit.a) + ", b " + fmt("%.3g", fit.b) + ", c " + fmt("%.3g", fit.c),
-                          "R^2 " + fmt("%.4f", fit.r2),
+            plot.notes = {"a " + otf::cli::format_value("%.3g", fit.a) + ", b " + otf::cli::format_value("%.3g", fit.b) + ", c " + otf::cli::format_value("%.3g", fit.c),
+                          "R^2 " + otf::cli::format_value("%.4f", fit.r2),
                           "steady from trial " + std::to_string(fit.steady_state_trial) + " (" +
-                              fmt("%g", 100 * tolerance) + " %)"};
+                              otf::cli::format_value("%g", 100 * tolerance) + " %)"};
             otf::cli::save_plot(args.text("plot", ""), plot);
         }
         return otf::cli::emit(
