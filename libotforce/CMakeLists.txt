@@ -1,5 +1,8 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt 2.7 REQUIRED CONFIG)
+# FFTW for the power spectra (Debian's libfftw3-dev ships no CMake package).
+find_path(FFTW3_INCLUDE_DIR fftw3.h REQUIRED)
+find_library(FFTW3_LIB fftw3 REQUIRED)
 
 configure_file(include/otforce/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/include/otforce/version.h @ONLY)
@@ -30,7 +33,8 @@ target_include_directories(otforce
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE src)
 target_compile_definitions(otforce PRIVATE OTF_BUILDING)
-target_link_libraries(otforce PRIVATE Eigen3::Eigen NLopt::nlopt)
+target_include_directories(otforce SYSTEM PRIVATE ${FFTW3_INCLUDE_DIR})
+target_link_libraries(otforce PRIVATE Eigen3::Eigen NLopt::nlopt ${FFTW3_LIB})
 
 set(OTF_VERSION_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/otforce.map)
 target_link_options(otforce PRIVATE

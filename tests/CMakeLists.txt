@@ -165,3 +165,13 @@ otf_tool_test(learn_not_converged 1 "did not converge"
 add_executable(make_example_data support/make_example_data.c)
 target_include_directories(make_example_data PRIVATE support)
 target_link_libraries(make_example_data PRIVATE otforce::otforce PkgConfig::CHECK m)
+
+# Benchmarks print JSON with a baseline from the same run; the figures are read by people
+# (README), never asserted. ctest only checks that the benchmark runs and prints its keys.
+add_executable(bench_calibration ${PROJECT_SOURCE_DIR}/bench/bench_calibration.c)
+target_include_directories(bench_calibration PRIVATE support)
+target_link_libraries(bench_calibration PRIVATE otforce::otforce PkgConfig::CHECK m)
+add_test(NAME bench.calibration_runs
+         COMMAND ${OTF_EXPECT} 0 "\"learning_fit_20_points_us\": [0-9.]+, .*\"psd_calibration_1e6_samples_ms\": [0-9.]+"
+                 $<TARGET_FILE:bench_calibration> 1)
+set_tests_properties(bench.calibration_runs PROPERTIES LABELS bench)

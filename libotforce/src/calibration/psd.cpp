@@ -2,12 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <complex>
+#include <mutex>
+#include <new>
 #include <limits>
 #include <string>
 
 #include <Eigen/Dense>
-#include <unsupported/Eigen/FFT>
+#include <fftw3.h>
 
 #include "core/error.hpp"
 #include "fit/minimize.hpp"
@@ -32,6 +33,54 @@ double blur_covariance_factor(double x) {
     const double r = std::sinh(0.5 * x) / (0.5 * x);
     return r * r;
 }
+
+// One real-to-complex FFTW plan of length n with its buffers. FFTW's planner is not
+// thread-safe (execution is), so planning and destroying take one lock; FFTW_ESTIMATE
+// plans in microseconds without touching the data.
+class RealTransform {
+public:
+    explicit RealTransform(std::size_t n)
+        : n_(n), in_(fftw_alloc_real(n)), out_(fftw_alloc_complex(n / 2 + 1)) {
+        if (in_ == nullptr || out_ == nullptr) {
+            release();
+            throw std::bad_alloc();
+        }
+        const std::lock_guard<std::mutex> lock(planner());
+        plan_ = fftw_plan_dft_r2c_1d(static_cast<int>(n), in_, out_, FFTW_ESTIMATE);
+        if (plan_ == nullptr) {
+            release();
+            throw Error(OTF_E_INTERNAL, "FFTW could not plan a transform of " + std::to_string(n));
+        }
+    }
+    ~RealTransform() { release(); }
+    RealTransform(const RealTransform&) = delete;
+    RealTransform& operator=(const RealTransform&) = delete;
+
+    // The transform of n samples starting at x; valid until the next run().
+    const fftw_complex* run(const double* x) {
+        std::copy(x, x + n_, in_);
+        fftw_execute(plan_);
+        return out_;
+    }
+
+private:
+    static std::mutex& planner() {
+        static std::mutex mutex;
+        return mutex;
+    }
+    void release() {
+        if (plan_ != nullptr) {
+            const std::lock_guard<std::mutex> lock(planner());
+            fftw_destroy_plan(plan_);
+        }
+        fftw_free(in_);
+        fftw_free(out_);
+    }
+    std::size_t n_;
+    double* in_;
+    fftw_complex* out_;
+    fftw_plan plan_ = nullptr;
+};
 
 void validate(const otf_psd_options& o, std::size_t count, double sample_rate_hz) {
     require_positive("sample_rate_hz", sample_rate_hz);
@@ -115,17 +164,31 @@ const std::array<FieldSpan, 15>& psd_result_fields() {
 // theta = 2 pi f / fs. For tau = 0 it is dt sigma^2 (1 - c^2) / (1 - 2c cos(theta) + c^2),
 // the aliased Lorentzian of Berg-Sorensen and Flyvbjerg (2004), eq. (20); the exposure
 // terms are Wong and Halvorsen (2006).
+namespace {
+
+// The model at fixed parameters; at(cos theta) is the per-frequency part, so a fit
+// evaluates the constants once and the cosines never.
+struct OuSpectrum {
+    OuSpectrum(double corner_hz, double diffusion_um2_s, double sample_rate_hz, double exposure_s) {
+        const double dt = 1.0 / sample_rate_hz, lambda = 2.0 * pi * corner_hz;
+        const double x = lambda * exposure_s;
+        c = std::exp(-lambda * dt);
+        const double scale = dt * diffusion_um2_s / lambda;  // dt sigma^2
+        zero_lag = scale * blur_variance_factor(x);
+        lagged = 2.0 * scale * blur_covariance_factor(x);
+    }
+    double at(double cos_theta) const {
+        return zero_lag + lagged * (c * cos_theta - c * c) / (1.0 - 2.0 * c * cos_theta + c * c);
+    }
+    double c, zero_lag, lagged;
+};
+
+}  // namespace
+
 double model_power(double frequency_hz, double corner_hz, double diffusion_um2_s,
                    double sample_rate_hz, double exposure_s) {
-    const double dt = 1.0 / sample_rate_hz;
-    const double lambda = 2.0 * pi * corner_hz;
-    const double variance = diffusion_um2_s / lambda;
-    const double c = std::exp(-lambda * dt);
-    const double cos_theta = std::cos(2.0 * pi * frequency_hz * dt);
-    const double x = lambda * exposure_s;
-    const double denominator = 1.0 - 2.0 * c * cos_theta + c * c;
-    return dt * variance *
-           (blur_variance_factor(x) + 2.0 * blur_covariance_factor(x) * (c * cos_theta - c * c) / denominator);
+    return OuSpectrum(corner_hz, diffusion_um2_s, sample_rate_hz, exposure_s)
+        .at(std::cos(2.0 * pi * frequency_hz / sample_rate_hz));
 }
 
 Spectrum averaged_spectrum(const otf_psd_options& o, const double* x_um, std::size_t count,
@@ -139,16 +202,15 @@ Spectrum averaged_spectrum(const otf_psd_options& o, const double* x_um, std::si
     s.block_count = count / s.block_length;
     const std::size_t n = s.block_length, bins = n / 2 - 1;
     s.power_um2_per_hz.assign(bins, 0.0);
-    Eigen::FFT<double> fft;
-    std::vector<double> block(n);
-    std::vector<std::complex<double>> transform;
+    RealTransform fft(n);
     // Periodogram dt/N |X_k|^2 per block: a two-sided density whose sum over all k times
     // fs/N is the block's variance. The block mean only reaches k = 0, which is not used.
     const double norm = 1.0 / (sample_rate_hz * static_cast<double>(n) * s.block_count);
     for (std::size_t b = 0; b < s.block_count; ++b) {
-        std::copy(x_um + b * n, x_um + (b + 1) * n, block.begin());
-        fft.fwd(transform, block);
-        for (std::size_t k = 1; k <= bins; ++k) s.power_um2_per_hz[k - 1] += std::norm(transform[k]) * norm;
+        const fftw_complex* transform = fft.run(x_um + b * n);
+        for (std::size_t k = 1; k <= bins; ++k)
+            s.power_um2_per_hz[k - 1] +=
+                (transform[k][0] * transform[k][0] + transform[k][1] * transform[k][1]) * norm;
     }
     s.frequency_hz.resize(bins);
     for (std::size_t k = 1; k <= bins; ++k)
@@ -171,6 +233,7 @@ otf_psd_result calibrate_psd(const otf_psd_options& o, const double* x_um, std::
         if (s.frequency_hz[k] < o.fit_min_hz || s.frequency_hz[k] > f_max) continue;
         f.push_back(s.frequency_hz[k]);
         p.push_back(s.power_um2_per_hz[k]);
+        cos_theta.push_back(std::cos(2.0 * pi * s.frequency_hz[k] / sample_rate_hz));
     }
     if (f.size() < 8)
         throw Error(OTF_E_DOMAIN, "only " + std::to_string(f.size()) +
@@ -198,11 +261,11 @@ otf_psd_result calibrate_psd(const otf_psd_options& o, const double* x_um, std::
     const double blocks = static_cast<double>(s.block_count);
     const double exposure = o.camera_exposure_s;
     auto nll = [&](const std::vector<double>& q) {
-        const double fc = std::exp(q[0]), d = std::exp(q[1]);
+        const OuSpectrum model(std::exp(q[0]), std::exp(q[1]), sample_rate_hz, exposure);
         double sum = 0;
         for (std::size_t k = 0; k < f.size(); ++k) {
-            const double model = model_power(f[k], fc, d, sample_rate_hz, exposure);
-            sum += std::log(model) + p[k] / model;
+            const double power = model.at(cos_theta[k]);
+            sum += std::log(power) + p[k] / power;
         }
         return blocks * sum;
     };
@@ -211,7 +274,7 @@ otf_psd_result calibrate_psd(const otf_psd_options& o, const double* x_um, std::
         nll, {std::log(fc0), std::log(d0)},
         {{std::log(0.01 * df), std::log(d0) - std::log(1e4)},
          {std::log(10.0 * sample_rate_hz), std::log(d0) + std::log(1e4)}},
-        1e-10, 4000);
+        1e-9, 4000);  // ln f_c to 1e-9: far below its statistical error
     const double fc = std::exp(m.x[0]), d = std::exp(m.x[1]);
 
     // Fisher information of the gamma likelihood: M sum grad(ln P) grad(ln P)^T in
