@@ -387,6 +387,59 @@ START_TEST(psd_bad_input) {
 }
 END_TEST
 
+/* Option and result structs follow common.h: an older (shorter) struct gets defaults and
+ * nothing past it is written; a size inside a field or a newer struct with a non-zero
+ * unknown tail is refused. */
+typedef struct newer_psd_options {
+    otf_psd_options known;
+    double future_field;
+} newer_psd_options;
+
+START_TEST(struct_size_rules) {
+    const size_t n = 4096;
+    double *x = malloc(n * sizeof *x);
+    otf_test_rng rng = {25};
+    otf_psd_options storage[2];
+    otf_psd_result results[2];
+    newer_psd_options newer;
+    otf_escape_options escape[2];
+    unsigned char *tail = (unsigned char *)&results[0] + offsetof(otf_psd_result, stiffness_pN_per_um);
+    size_t i;
+    ck_assert_ptr_nonnull(x);
+    otf_test_ou_trace(x, n, 50.0, 0.12, 1000.0, 0.0, 1, &rng);
+    /* an older header without block_length */
+    memset(storage, 0x7F, sizeof storage);
+    OTF_ASSERT_OK(otf_psd_options_init(&storage[0], (uint32_t)offsetof(otf_psd_options, block_length)));
+    ck_assert(storage[0].radius_um == 1.75);
+    ck_assert_uint_eq(((unsigned char *)&storage[0])[offsetof(otf_psd_options, block_length)], 0x7F);
+    /* an older result struct that ends before stiffness_pN_per_um */
+    memset(results, 0x7F, sizeof results);
+    results[0].struct_size = (uint32_t)offsetof(otf_psd_result, stiffness_pN_per_um);
+    OTF_ASSERT_OK(otf_psd_calibrate(&results[0], &storage[0], x, n, 1000.0));
+    ck_assert(results[0].corner_frequency_hz > 40 && results[0].corner_frequency_hz < 60);
+    for (i = 0; i < sizeof(otf_psd_result) - offsetof(otf_psd_result, stiffness_pN_per_um); ++i)
+        ck_assert_uint_eq(tail[i], 0x7F);
+    /* sizes that end inside a field */
+    OTF_ASSERT_FAILS(otf_psd_options_init(&storage[0], (uint32_t)offsetof(otf_psd_options, radius_um) + 4),
+                     OTF_E_STRUCT_SIZE, "struct_size");
+    results[0].struct_size = (uint32_t)offsetof(otf_psd_result, stiffness_pN_per_um) + 2;
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&results[0], NULL, x, n, 1000.0), OTF_E_STRUCT_SIZE, "struct_size");
+    /* a newer header: zero tail accepted, non-zero refused */
+    memset(&newer, 0, sizeof newer);
+    OTF_ASSERT_OK(otf_psd_options_init(&newer.known, sizeof newer));
+    results[0].struct_size = sizeof results[0];
+    OTF_ASSERT_OK(otf_psd_calibrate(&results[0], &newer.known, x, n, 1000.0));
+    newer.future_field = 1.0;
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&results[0], &newer.known, x, n, 1000.0), OTF_E_STRUCT_SIZE,
+                     "non-zero fields");
+    memset(escape, 0x7F, sizeof escape);
+    OTF_ASSERT_OK(otf_escape_options_init(&escape[0], (uint32_t)offsetof(otf_escape_options, display_force_cap_N)));
+    ck_assert(escape[0].governor_escape_probability == 0.01);
+    ck_assert_uint_eq(((unsigned char *)&escape[0])[offsetof(otf_escape_options, display_force_cap_N)], 0x7F);
+    free(x);
+}
+END_TEST
+
 int main(void) {
     Suite *s = suite_create("calibration");
     TCase *tc = tcase_create("core");
@@ -401,6 +454,7 @@ int main(void) {
     tcase_add_test(tc, psd_camera_blur_and_wall);
     tcase_add_test(tc, psd_spectrum_for_plots);
     tcase_add_test(tc, psd_bad_input);
+    tcase_add_test(tc, struct_size_rules);
     suite_add_tcase(s, tc);
     return otf_test_run(s);
 }
