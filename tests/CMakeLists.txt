@@ -23,6 +23,9 @@ otf_check_test(test_learning unit unit/test_learning.c)
 otf_check_test(test_trap unit unit/test_trap.c)
 otf_check_test(test_calibration unit unit/test_calibration.c)
 target_compile_definitions(test_calibration PRIVATE OTF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+# FFTW synthesises traces with a prescribed (hydrodynamic) spectrum.
+target_include_directories(test_calibration SYSTEM PRIVATE ${FFTW3_INCLUDE_DIR})
+target_link_libraries(test_calibration PRIVATE ${FFTW3_LIB})
 target_compile_definitions(test_learning PRIVATE OTF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # The umbrella header compiles cleanly as C89, C99 and C++17.
@@ -130,6 +133,14 @@ otf_tool_test(calibrate_psd_too_few 3 "at least 512 samples"
               ${CALIBRATE} psd ${DATA}/bad/short_trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20)
 otf_tool_test(calibrate_psd_blur_too_long 3 "longer than the frame interval"
               ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --camera-exposure-s 0.01)
+# (trace.csv is plain OU data, so the hydrodynamic model need not return its 10 pN/um;
+# unit.test_calibration checks recovery on a trace with the hydrodynamic spectrum.)
+otf_tool_test(calibrate_psd_hydrodynamic 0 "\"stiffness_pN_per_um\": [0-9.]+, "
+              ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --hydrodynamic --json)
+otf_tool_test(calibrate_psd_hydrodynamic_near_glass 3 "hydrodynamic correction is modelled for point-sampled"
+              ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --hydrodynamic --height-um 3)
+otf_tool_test(calibrate_flag_of_another_command 2 "unknown option '--hydrodynamic'"
+              ${CALIBRATE} faxen --radius-um 1.75 --height-um 2 --hydrodynamic)
 otf_tool_test(calibrate_psd_needs_rate 2 "psd needs --sample-rate-hz"
               ${CALIBRATE} psd ${DATA}/trace.csv --radius-um 1.75 --temperature-c 20)
 

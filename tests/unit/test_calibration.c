@@ -4,6 +4,8 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include <fftw3.h>
+
 #include "otf_test.h"
 #include "synthetic.h"
 
@@ -333,6 +335,83 @@ START_TEST(psd_camera_blur_and_wall) {
 }
 END_TEST
 
+/* The hydrodynamically correct spectrum (Berg-Sorensen and Flyvbjerg 2004, eq. 28). */
+static double hydro_power(double f, double fc, double D, double f_nu, double f_m) {
+    const double w = sqrt(f / f_nu), a = fc - f * w - f * f / f_m, b = f + f * w;
+    return D / (2 * 3.14159265358979 * 3.14159265358979) * (1 + w) / (a * a + b * b);
+}
+
+/* A Gaussian trace whose periodogram has exactly the expectation S_k, the aliased
+ * hydrodynamic spectrum (800 images): random Fourier coefficients, then one inverse FFT. */
+static void hydro_trace(double *x, size_t n, double fs, double fc, double D, double f_nu,
+                        double f_m, otf_test_rng *rng) {
+    fftw_complex *spectrum = fftw_alloc_complex(n / 2 + 1);
+    fftw_plan plan = fftw_plan_dft_c2r_1d((int)n, spectrum, x, FFTW_ESTIMATE);
+    size_t k, i;
+    int m;
+    for (k = 0; k <= n / 2; ++k) {
+        const double f = (double)k * fs / (double)n;
+        double power = 0, variance;
+        for (m = -400; m <= 400; ++m) power += hydro_power(fabs(f + m * fs), fc, D, f_nu, f_m);
+        variance = (double)n * fs * power; /* E|X_k|^2 for the periodogram |X_k|^2 / (n fs) */
+        if (k == 0 || k == n / 2) {
+            spectrum[k][0] = sqrt(variance) * otf_test_normal(rng);
+            spectrum[k][1] = 0;
+        } else {
+            spectrum[k][0] = sqrt(variance / 2) * otf_test_normal(rng);
+            spectrum[k][1] = sqrt(variance / 2) * otf_test_normal(rng);
+        }
+    }
+    fftw_execute(plan);
+    for (i = 0; i < n; ++i) x[i] /= (double)n;
+    fftw_destroy_plan(plan);
+    fftw_free(spectrum);
+}
+
+/* A 1.75 um bead at 100 pN/um sampled at 50 kHz and fitted to 23 kHz, where the drag's
+ * frequency dependence (f_nu = 104 kHz) and the bead's inertia matter: with the
+ * hydrodynamic model kappa comes back within 4 SE and 3 %; the Stokes model is off by more
+ * than 5 SE. */
+START_TEST(psd_hydrodynamic_correction) {
+    const size_t n = 1u << 18;
+    const double fs = 50000, r = 1.75e-6, kappa = 100.0, rho_f = 998.2, rho_b = 1050.0;
+    double *x = fftw_alloc_real(n), eta = 0;
+    const double gamma = bulk_gamma(1.75), fc = kappa / (2 * 3.14159265358979 * gamma);
+    const double D = otf_test_kT(20.0) / gamma;
+    double f_nu, f_m;
+    otf_test_rng rng = {26};
+    otf_psd_options o;
+    otf_psd_result hydro, stokes;
+    ck_assert_ptr_nonnull(x);
+    OTF_ASSERT_OK(otf_physics_water_viscosity(&eta, 20.0));
+    f_nu = eta / (3.14159265358979 * rho_f * r * r);
+    f_m = 6 * 3.14159265358979 * eta * r /
+          (2 * 3.14159265358979 * 3.14159265358979 * r * r * r * (4.0 / 3 * rho_b + 2.0 / 3 * rho_f));
+    hydro_trace(x, n, fs, fc, D, f_nu, f_m, &rng);
+    OTF_ASSERT_OK(otf_psd_options_init(&o, sizeof o));
+    o.fit_max_hz = 23000;
+    o.hydrodynamic = 1;
+    hydro = psd(x, n, fs, &o);
+    ck_assert_int_eq(hydro.converged, 1);
+    ck_assert_msg(fabs(hydro.stiffness_pN_per_um - kappa) < 4 * hydro.stiffness_err_pN_per_um &&
+                      fabs(hydro.stiffness_pN_per_um / kappa - 1) < 0.03,
+                  "hydrodynamic kappa %g +- %g", hydro.stiffness_pN_per_um, hydro.stiffness_err_pN_per_um);
+    ck_assert_msg(fabs(hydro.diffusion_um2_per_s / D - 1) < 0.03, "D %g, truth %g", hydro.diffusion_um2_per_s, D);
+    o.hydrodynamic = 0;
+    stokes = psd(x, n, fs, &o);
+    ck_assert_msg(fabs(stokes.stiffness_pN_per_um - kappa) > 5 * stokes.stiffness_err_pN_per_um,
+                  "Stokes kappa %g +- %g", stokes.stiffness_pN_per_um, stokes.stiffness_err_pN_per_um);
+    /* Modelled in bulk for point samples only. */
+    o.hydrodynamic = 1;
+    o.height_um = 3.0;
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&hydro, &o, x, n, fs), OTF_E_DOMAIN, "hydrodynamic");
+    o.height_um = 0;
+    o.hydrodynamic = 2;
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&hydro, &o, x, n, fs), OTF_E_INVALID_ARG, "hydrodynamic");
+    fftw_free(x);
+}
+END_TEST
+
 START_TEST(psd_spectrum_for_plots) {
     const size_t n = 8192;
     double *x = malloc(n * sizeof *x), f[200], p[200], m[200];
@@ -452,6 +531,7 @@ int main(void) {
     tcase_add_test(tc, heights_bad_input);
     tcase_add_test(tc, psd_point_sampled_aliasing);
     tcase_add_test(tc, psd_camera_blur_and_wall);
+    tcase_add_test(tc, psd_hydrodynamic_correction);
     tcase_add_test(tc, psd_spectrum_for_plots);
     tcase_add_test(tc, psd_bad_input);
     tcase_add_test(tc, struct_size_rules);

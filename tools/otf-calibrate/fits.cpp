@@ -205,12 +205,16 @@ cli::Report psd(const cli::Args& args, const std::string& input) {
     if (block < 0 || block != std::floor(block) || block > 1e12)
         throw cli::UsageError("--block-length takes a whole number of samples");
     o.block_length = static_cast<std::size_t>(block);
+    o.hydrodynamic = args.flag("hydrodynamic") ? 1 : 0;
+    o.bead_density_kg_m3 = args.number("bead-density-kg-m3", o.bead_density_kg_m3);
     const Csv csv = Csv::read(input, {{"x_um"}, {"y_um", false}});
     std::vector<Row> rows;
     bool converged = true;
     cli::Plot plot;
-    plot.title = "Power spectrum (aliased" + std::string(o.camera_exposure_s > 0 ? ", blurred" : "") +
-                 " Lorentzian fit)";
+    plot.title = o.hydrodynamic ? "Power spectrum (aliased hydrodynamic fit)"
+                                : "Power spectrum (aliased" +
+                                      std::string(o.camera_exposure_s > 0 ? ", blurred" : "") +
+                                      " Lorentzian fit)";
     plot.x_label = "frequency (Hz)";
     plot.y_label = "power spectral density (um^2/Hz)";
     plot.log_x = plot.log_y = true;

@@ -47,9 +47,11 @@ const char* const usage_text =
     "      -> bulk_escape_velocity_um_s, height_offset_um, rms_residual_um_s\n"
     "  psd TRACE.csv --sample-rate-hz F --radius-um R --temperature-c T [--height-um H]\n"
     "         [--camera-exposure-s E] [--fit-min-hz A] [--fit-max-hz B]\n"
-    "         [--block-length N] [--plot OUT.png]\n"
+    "         [--block-length N] [--hydrodynamic [--bead-density-kg-m3 RHO]]\n"
+    "         [--plot OUT.png]\n"
     "      power-spectrum and equipartition calibration of a position trace. Columns:\n"
-    "      x_um and optionally y_um (its keys start with y_).\n"
+    "      x_um and optionally y_um (its keys start with y_). --hydrodynamic fits the\n"
+    "      frequency-dependent drag and inertia of a bead in bulk (RHO default 1050).\n"
     "      -> stiffness_pN_per_um, stiffness_err_pN_per_um, corner_frequency_hz,\n"
     "         diffusion_um2_per_s, equipartition_stiffness_pN_per_um (and errors)\n"
     "\n"
@@ -120,25 +122,29 @@ std::vector<Row> limits(const Args& args) {
 struct Command {
     const char* name;
     std::vector<std::string> options;
+    std::vector<std::string> flags;                                   // besides --json, --help
     std::vector<Row> (*compute)(const Args&);                         // from options alone
     otf::cli::Report (*fit)(const Args&, const std::string& input);  // from an input file
 };
 
 const Command commands[] = {
-    {"viscosity", {"temperature-c"}, viscosity, nullptr},
-    {"faxen", {"radius-um", "height-um"}, faxen, nullptr},
+    {"viscosity", {"temperature-c"}, {}, viscosity, nullptr},
+    {"faxen", {"radius-um", "height-um"}, {}, faxen, nullptr},
     {"limits",
      {"radius-um", "height-um", "temperature-c", "escape-velocity-um-s", "pixel-size-um",
       "px-per-mm"},
+     {},
      limits, nullptr},
     {"escape",
      {"radius-um", "temperature-c", "height-um", "ramp-height-um", "threshold-um",
       "linear-fraction", "distribution", "safety-margin", "governor-probability", "plot"},
+     {},
      nullptr, otf::calibrate::escape},
-    {"heights", {"radius-um", "plot"}, nullptr, otf::calibrate::heights},
+    {"heights", {"radius-um", "plot"}, {}, nullptr, otf::calibrate::heights},
     {"psd",
      {"sample-rate-hz", "radius-um", "temperature-c", "height-um", "camera-exposure-s",
-      "fit-min-hz", "fit-max-hz", "block-length", "plot"},
+      "fit-min-hz", "fit-max-hz", "block-length", "bead-density-kg-m3", "plot"},
+     {"hydrodynamic"},
      nullptr, otf::calibrate::psd},
 };
 
@@ -165,7 +171,9 @@ int main(int argc, char** argv) {
                 return otf::cli::exit_ok;
             }
             const std::string input = command.fit ? otf::cli::take_input(rest, name) : "";
-            const Args args(rest, command.options, {"json", "help"});
+            std::vector<std::string> flags = command.flags;
+            flags.insert(flags.end(), {"json", "help"});
+            const Args args(rest, command.options, flags);
             if (command.fit)
                 return otf::cli::emit("otf-calibrate", command.fit(args, input), args.flag("json"));
             otf::cli::print_report(command.compute(args), args.flag("json"));

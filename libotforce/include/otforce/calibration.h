@@ -142,6 +142,9 @@ typedef struct otf_psd_options {
     double fit_min_hz;         /* 0 = the first non-zero frequency */
     double fit_max_hz;         /* 0 = just below Nyquist */
     size_t block_length;       /* samples per averaged block; 0 = auto (>= 32 blocks) */
+    int32_t hydrodynamic;      /* 1: frequency-dependent drag and bead inertia (below); 0 */
+    double bead_density_kg_m3; /* for the inertia; 1050 (polystyrene) */
+    double fluid_density_kg_m3; /* for the drag's frequency dependence; 998.2 (water, 20 C) */
 } otf_psd_options;
 
 OTF_API int otf_psd_options_init(otf_psd_options *opts, uint32_t struct_size);
@@ -169,7 +172,15 @@ typedef struct otf_psd_result {
  * exposure-averaged) Ornstein-Uhlenbeck process - which contains aliasing - fitted by
  * maximum likelihood (gamma-distributed averages; Berg-Sorensen and Flyvbjerg 2004).
  * The exposure must not exceed the frame interval. count must give at least 8 blocks of
- * 64 samples or more. */
+ * 64 samples or more.
+ *
+ * With hydrodynamic = 1 the model is instead the hydrodynamically correct spectrum of a
+ * sphere in bulk fluid (Berg-Sorensen and Flyvbjerg 2004, eq. 28): the drag grows with
+ * frequency as sqrt(f / f_nu), f_nu = eta / (pi rho_fluid r^2), and the bead and its
+ * entrained fluid have inertia, f_m = gamma0 / (2 pi m*), m* = m_bead + m_fluid/2,
+ * aliased by summing the images f + n fs. It matters for large beads at high frequency
+ * (f_nu is 104 kHz for r = 1.75 um). It is modelled for point-sampled data in bulk only:
+ * with camera_exposure_s or height_um set it is OTF_E_DOMAIN. */
 OTF_API int otf_psd_calibrate(otf_psd_result *out, const otf_psd_options *opts,
                               const double *x_um, size_t count, double sample_rate_hz);
 

@@ -95,6 +95,16 @@ void validate(const otf_psd_options& o, std::size_t count, double sample_rate_hz
     require_non_negative("fit_max_hz", o.fit_max_hz);
     if (o.fit_max_hz > 0.0 && !(o.fit_max_hz > o.fit_min_hz))
         throw Error(OTF_E_DOMAIN, "fit_max_hz must exceed fit_min_hz");
+    if (o.hydrodynamic != 0 && o.hydrodynamic != 1)
+        throw Error(OTF_E_INVALID_ARG, "hydrodynamic is " + std::to_string(o.hydrodynamic) +
+                                           "; it must be 0 or 1");
+    if (o.hydrodynamic == 1) {
+        require_positive("bead_density_kg_m3", o.bead_density_kg_m3);
+        require_positive("fluid_density_kg_m3", o.fluid_density_kg_m3);
+        if (o.camera_exposure_s > 0.0 || o.height_um > 0.0)
+            throw Error(OTF_E_DOMAIN, "the hydrodynamic correction is modelled for point-sampled "
+                                      "data in bulk: camera_exposure_s and height_um must be 0");
+    }
     (void)count;
 }
 
@@ -124,15 +134,19 @@ otf_psd_options psd_defaults() {
     o.struct_size = sizeof o;
     o.radius_um = 1.75;
     o.temperature_c = 20.0;
+    o.bead_density_kg_m3 = 1050.0;
+    o.fluid_density_kg_m3 = 998.2;
     return o;
 }
 
-const std::array<FieldSpan, 8>& psd_option_fields() {
-    static const std::array<FieldSpan, 8> table = {
+const std::array<FieldSpan, 11>& psd_option_fields() {
+    static const std::array<FieldSpan, 11> table = {
         OTF_FIELD(otf_psd_options, struct_size),      OTF_FIELD(otf_psd_options, radius_um),
         OTF_FIELD(otf_psd_options, temperature_c),    OTF_FIELD(otf_psd_options, height_um),
         OTF_FIELD(otf_psd_options, camera_exposure_s), OTF_FIELD(otf_psd_options, fit_min_hz),
-        OTF_FIELD(otf_psd_options, fit_max_hz),       OTF_FIELD(otf_psd_options, block_length)};
+        OTF_FIELD(otf_psd_options, fit_max_hz),       OTF_FIELD(otf_psd_options, block_length),
+        OTF_FIELD(otf_psd_options, hydrodynamic),     OTF_FIELD(otf_psd_options, bead_density_kg_m3),
+        OTF_FIELD(otf_psd_options, fluid_density_kg_m3)};
     return table;
 }
 
@@ -185,10 +199,70 @@ struct OuSpectrum {
 
 }  // namespace
 
-double model_power(double frequency_hz, double corner_hz, double diffusion_um2_s,
-                   double sample_rate_hz, double exposure_s) {
-    return OuSpectrum(corner_hz, diffusion_um2_s, sample_rate_hz, exposure_s)
-        .at(std::cos(2.0 * pi * frequency_hz / sample_rate_hz));
+SpectrumModel::SpectrumModel(const otf_psd_options& o, double sample_rate_hz,
+                             std::vector<double> frequency_hz)
+    : sample_rate_hz_(sample_rate_hz), exposure_s_(o.camera_exposure_s),
+      hydrodynamic_(o.hydrodynamic == 1) {
+    for (double f : frequency_hz) cos_theta_.push_back(std::cos(2.0 * pi * f / sample_rate_hz));
+    if (!hydrodynamic_) return;
+    // Berg-Sorensen and Flyvbjerg (2004), eq. 28, for a sphere in bulk:
+    //   P(f) = D / (2 pi^2) (1 + w) / ((f_c - f w - f^2 / f_m)^2 + (f + f w)^2),
+    //   w = sqrt(f / f_nu), f_nu = eta / (pi rho_fluid r^2), f_m = gamma0 / (2 pi m*),
+    //   m* = m_bead + m_fluid / 2 (the entrained fluid). SI units inside.
+    const double eta = physics::water_viscosity_pa_s(o.temperature_c);
+    const double r_m = o.radius_um * 1e-6;
+    const double f_nu = eta / (pi * o.fluid_density_kg_m3 * r_m * r_m);
+    const double mass = pi * r_m * r_m * r_m *
+                        (4.0 / 3.0 * o.bead_density_kg_m3 + 2.0 / 3.0 * o.fluid_density_kg_m3);
+    const double f_m = 6.0 * pi * eta * r_m / (2.0 * pi * mass);
+    // Aliasing: the images f + n fs. Near images are summed exactly; beyond |n| = 32,
+    // f_c is negligible against |f + n fs| (to (f_c / 32 fs)^2) and the sum, out to |n| =
+    // 512 where the terms fall as n^-3.5, is computed once.
+    constexpr int near = 32, far = 512;
+    terms_ = 2 * near + 1;
+    auto parts = [&](double f, double& numerator, double& g, double& h) {
+        const double w = std::sqrt(f / f_nu);
+        numerator = 1.0 + w;
+        g = f * w + f * f / f_m;
+        h = f + f * w;
+    };
+    for (double f : frequency_hz) {
+        for (int n = -near; n <= near; ++n) {
+            double numerator, g, h;
+            parts(std::fabs(f + n * sample_rate_hz), numerator, g, h);
+            numerator_.push_back(numerator);
+            g_.push_back(g);
+            h_.push_back(h);
+        }
+        double tail = 0;
+        for (int n = near + 1; n <= far; ++n) {
+            for (int sign : {-1, 1}) {
+                double numerator, g, h;
+                parts(std::fabs(f + sign * n * sample_rate_hz), numerator, g, h);
+                tail += numerator / (g * g + h * h);
+            }
+        }
+        tail_.push_back(tail);
+    }
+}
+
+void SpectrumModel::evaluate(double corner_hz, double diffusion_um2_s,
+                             std::vector<double>& power) const {
+    power.resize(cos_theta_.size());
+    if (!hydrodynamic_) {
+        const OuSpectrum model(corner_hz, diffusion_um2_s, sample_rate_hz_, exposure_s_);
+        for (std::size_t k = 0; k < cos_theta_.size(); ++k) power[k] = model.at(cos_theta_[k]);
+        return;
+    }
+    const double scale = diffusion_um2_s / (2.0 * pi * pi);
+    for (std::size_t k = 0; k < cos_theta_.size(); ++k) {
+        double sum = tail_[k];
+        for (std::size_t i = k * terms_; i < (k + 1) * terms_; ++i) {
+            const double a = corner_hz - g_[i];
+            sum += numerator_[i] / (a * a + h_[i] * h_[i]);
+        }
+        power[k] = scale * sum;
+    }
 }
 
 Spectrum averaged_spectrum(const otf_psd_options& o, const double* x_um, std::size_t count,
@@ -228,12 +302,11 @@ otf_psd_result calibrate_psd(const otf_psd_options& o, const double* x_um, std::
 
     // The fitted band.
     const double f_max = o.fit_max_hz > 0.0 ? o.fit_max_hz : 0.5 * sample_rate_hz;
-    std::vector<double> f, p, cos_theta;
+    std::vector<double> f, p;
     for (std::size_t k = 0; k < s.frequency_hz.size(); ++k) {
         if (s.frequency_hz[k] < o.fit_min_hz || s.frequency_hz[k] > f_max) continue;
         f.push_back(s.frequency_hz[k]);
         p.push_back(s.power_um2_per_hz[k]);
-        cos_theta.push_back(std::cos(2.0 * pi * s.frequency_hz[k] / sample_rate_hz));
     }
     if (f.size() < 8)
         throw Error(OTF_E_DOMAIN, "only " + std::to_string(f.size()) +
@@ -259,14 +332,12 @@ otf_psd_result calibrate_psd(const otf_psd_options& o, const double* x_um, std::
     // Maximum likelihood for block-averaged periodogram values, which are gamma-distributed
     // with shape M around the model: -ln L = M sum [ln P(f) + P_obs / P(f)] + const.
     const double blocks = static_cast<double>(s.block_count);
-    const double exposure = o.camera_exposure_s;
+    const SpectrumModel model(o, sample_rate_hz, f);
+    std::vector<double> power;
     auto nll = [&](const std::vector<double>& q) {
-        const OuSpectrum model(std::exp(q[0]), std::exp(q[1]), sample_rate_hz, exposure);
+        model.evaluate(std::exp(q[0]), std::exp(q[1]), power);
         double sum = 0;
-        for (std::size_t k = 0; k < f.size(); ++k) {
-            const double power = model.at(cos_theta[k]);
-            sum += std::log(power) + p[k] / power;
-        }
+        for (std::size_t k = 0; k < f.size(); ++k) sum += std::log(power[k]) + p[k] / power[k];
         return blocks * sum;
     };
     const double df = sample_rate_hz / static_cast<double>(s.block_length);
@@ -281,11 +352,11 @@ otf_psd_result calibrate_psd(const otf_psd_options& o, const double* x_um, std::
     // (ln f_c, ln D); ln P is linear in ln D.
     Eigen::Matrix2d info = Eigen::Matrix2d::Zero();
     const double h = 1e-5;
+    std::vector<double> up, down;
+    model.evaluate(fc * std::exp(h), d, up);
+    model.evaluate(fc * std::exp(-h), d, down);
     for (std::size_t k = 0; k < f.size(); ++k) {
-        const double g0 = (std::log(model_power(f[k], fc * std::exp(h), d, sample_rate_hz, exposure)) -
-                           std::log(model_power(f[k], fc * std::exp(-h), d, sample_rate_hz, exposure))) /
-                          (2 * h);
-        const Eigen::Vector2d g(g0, 1.0);
+        const Eigen::Vector2d g((std::log(up[k]) - std::log(down[k])) / (2 * h), 1.0);
         info += blocks * g * g.transpose();
     }
     Eigen::VectorXd se;

@@ -154,11 +154,9 @@ OTF_API int otf_psd_spectrum(double* out_frequency_hz, double* out_power_um2_per
             *out_count = n;
             return;
         }
-        std::vector<double> model(n);
-        for (std::size_t k = 0; k < n; ++k)
-            model[k] = otf::calibration::model_power(spectrum.frequency_hz[k], fit.corner_frequency_hz,
-                                                     fit.diffusion_um2_per_s, sample_rate_hz,
-                                                     options.camera_exposure_s);
+        std::vector<double> model;
+        otf::calibration::SpectrumModel(options, sample_rate_hz, spectrum.frequency_hz)
+            .evaluate(fit.corner_frequency_hz, fit.diffusion_um2_per_s, model);
         wants_array(require("out_frequency_hz", out_frequency_hz), out_capacity, n, "out_frequency_hz");
         wants_array(require("out_power_um2_per_hz", out_power_um2_per_hz), out_capacity, n,
                     "out_power_um2_per_hz");
