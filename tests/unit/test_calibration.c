@@ -406,6 +406,19 @@ START_TEST(psd_hydrodynamic_correction) {
     o.height_um = 3.0;
     OTF_ASSERT_FAILS(otf_psd_calibrate(&hydro, &o, x, n, fs), OTF_E_DOMAIN, "hydrodynamic");
     o.height_um = 0;
+    {   /* 8 blocks of 131072: 65535 points, more than the hydrodynamic tables take */
+        const size_t big = 1u << 20;
+        double *noise = malloc(big * sizeof *noise);
+        size_t i;
+        ck_assert_ptr_nonnull(noise);
+        for (i = 0; i < big; ++i) noise[i] = otf_test_normal(&rng);
+        o.block_length = big / 8;
+        o.fit_max_hz = 0;
+        OTF_ASSERT_FAILS(otf_psd_calibrate(&hydro, &o, noise, big, fs), OTF_E_DOMAIN,
+                         "shorter block_length");
+        o.block_length = 0;
+        free(noise);
+    }
     o.hydrodynamic = 2;
     OTF_ASSERT_FAILS(otf_psd_calibrate(&hydro, &o, x, n, fs), OTF_E_INVALID_ARG, "hydrodynamic");
     fftw_free(x);

@@ -141,7 +141,8 @@ typedef struct otf_psd_options {
     double camera_exposure_s;  /* 0 = point-sampled; else the camera's exposure time */
     double fit_min_hz;         /* 0 = the first non-zero frequency */
     double fit_max_hz;         /* 0 = just below Nyquist */
-    size_t block_length;       /* samples per averaged block; 0 = auto (>= 32 blocks) */
+    size_t block_length;       /* samples per averaged block; 0 = auto: the longest power
+                                  of two up to 65536 that leaves >= 32 blocks */
     int32_t hydrodynamic;      /* 1: frequency-dependent drag and bead inertia (below); 0 */
     double bead_density_kg_m3; /* for the inertia; 1050 (polystyrene) */
     double fluid_density_kg_m3; /* for the drag's frequency dependence; 998.2 (water, 20 C) */
@@ -180,7 +181,8 @@ typedef struct otf_psd_result {
  * entrained fluid have inertia, f_m = gamma0 / (2 pi m*), m* = m_bead + m_fluid/2,
  * aliased by summing the images f + n fs. It matters for large beads at high frequency
  * (f_nu is 104 kHz for r = 1.75 um). It is modelled for point-sampled data in bulk only:
- * with camera_exposure_s or height_um set it is OTF_E_DOMAIN. */
+ * with camera_exposure_s or height_um set it is OTF_E_DOMAIN, as is a fit over more than
+ * 32768 spectral points (its per-point tables would pass 50 MB). */
 OTF_API int otf_psd_calibrate(otf_psd_result *out, const otf_psd_options *opts,
                               const double *x_um, size_t count, double sample_rate_hz);
 

@@ -121,9 +121,10 @@ std::size_t choose_block_length(const otf_psd_options& o, std::size_t count) {
     if (count / min_length < min_blocks)
         throw Error(OTF_E_DOMAIN, "count is " + std::to_string(count) +
                                       "; a power-spectrum calibration needs at least 512 samples");
-    // The longest power of two that still leaves 32 blocks to average (8 at the least).
+    // The longest power of two that still leaves 32 blocks to average (8 at the least), up
+    // to 65536 samples: finer frequency steps than fs / 65536 resolve nothing a trap has.
     std::size_t length = min_length;
-    while (length * 2 <= count / 32) length *= 2;
+    while (length * 2 <= count / 32 && length < 65536) length *= 2;
     return length;
 }
 
@@ -331,6 +332,11 @@ otf_psd_result calibrate_psd(const otf_psd_options& o, const double* x_um, std::
 
     // Maximum likelihood for block-averaged periodogram values, which are gamma-distributed
     // with shape M around the model: -ln L = M sum [ln P(f) + P_obs / P(f)] + const.
+    // The hydrodynamic model keeps 65 images per point; bound its memory (50 MB).
+    if (o.hydrodynamic == 1 && f.size() > 32768)
+        throw Error(OTF_E_DOMAIN, std::to_string(f.size()) +
+                                      " spectral points are too many for the hydrodynamic model "
+                                      "(at most 32768): use a shorter block_length");
     const double blocks = static_cast<double>(s.block_count);
     const SpectrumModel model(o, sample_rate_hz, f);
     std::vector<double> power;
