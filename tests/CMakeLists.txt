@@ -165,6 +165,7 @@ otf_tool_test(learn_nan 3 "nan\\.csv:3, column 2 \\(value\\): 'nan' is not a fin
               ${LEARN} ${DATA}/bad/nan.csv)
 otf_tool_test(learn_extra_field 3 "extra_field\\.csv:3: 3 fields. the header has 2"
               ${LEARN} ${DATA}/bad/extra_field.csv)
+otf_tool_test(learn_directory 3 "data/bad: is a directory" ${LEARN} ${DATA}/bad)
 otf_tool_test(learn_empty 3 "empty\\.csv: the file is empty" ${LEARN} ${DATA}/bad/empty.csv)
 otf_tool_test(learn_too_few 3 "too_few\\.csv: 3 distinct trials. the fit needs at least 4"
               ${LEARN} ${DATA}/bad/too_few.csv)

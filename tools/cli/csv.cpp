@@ -3,7 +3,9 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <system_error>
 
 #include "cli/cli.hpp"
 #include "cli/progress.hpp"
@@ -32,6 +34,9 @@ std::vector<std::string> split(const std::string& line) {
 }  // namespace
 
 Csv Csv::read(const std::string& path, const std::vector<CsvColumn>& columns) {
+    std::error_code ignored;
+    if (std::filesystem::is_directory(path, ignored))
+        throw InputError(path + ": is a directory, not a CSV file");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(path + ": cannot open the file for reading");
     in.seekg(0, std::ios::end);
