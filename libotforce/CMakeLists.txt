@@ -1,4 +1,8 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt 2.7 REQUIRED CONFIG)
+# FFTW for the power spectra (Debian's libfftw3-dev ships no CMake package).
+find_path(FFTW3_INCLUDE_DIR fftw3.h REQUIRED)
+find_library(FFTW3_LIB fftw3 REQUIRED)
 
 configure_file(include/otforce/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/include/otforce/version.h @ONLY)
@@ -21,7 +25,17 @@ add_library(otforce SHARED
   src/capi/scene.cpp
   src/capi/guidance.cpp
   src/capi/metrics.cpp
-  src/capi/teleop.cpp)
+  src/capi/teleop.cpp
+  src/fit/minimize.cpp
+  src/trap/trap_model.cpp
+  src/calibration/distributions.cpp
+  src/calibration/learning_curve.cpp
+  src/calibration/escape.cpp
+  src/calibration/heights.cpp
+  src/calibration/psd.cpp
+  src/capi/trap.cpp
+  src/capi/learning.cpp
+  src/capi/calibration.cpp)
 add_library(otforce::otforce ALIAS otforce)
 
 target_include_directories(otforce
@@ -31,7 +45,8 @@ target_include_directories(otforce
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE src)
 target_compile_definitions(otforce PRIVATE OTF_BUILDING)
-target_link_libraries(otforce PRIVATE Eigen3::Eigen)
+target_include_directories(otforce SYSTEM PRIVATE ${FFTW3_INCLUDE_DIR})
+target_link_libraries(otforce PRIVATE Eigen3::Eigen NLopt::nlopt ${FFTW3_LIB})
 
 set(OTF_VERSION_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/otforce.map)
 target_link_options(otforce PRIVATE "LINKER:--version-script=${OTF_VERSION_SCRIPT}")

@@ -20,6 +20,14 @@ otf_check_test(test_errors unit unit/test_errors.c)
 otf_check_test(test_physics unit unit/test_physics.c)
 otf_check_test(test_frames unit unit/test_frames.c)
 otf_check_test(test_old_struct abi abi/old_struct.c)
+otf_check_test(test_learning unit unit/test_learning.c)
+otf_check_test(test_trap unit unit/test_trap.c)
+otf_check_test(test_calibration unit unit/test_calibration.c)
+target_compile_definitions(test_calibration PRIVATE OTF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+# FFTW synthesises traces with a prescribed (hydrodynamic) spectrum.
+target_include_directories(test_calibration SYSTEM PRIVATE ${FFTW3_INCLUDE_DIR})
+target_link_libraries(test_calibration PRIVATE ${FFTW3_LIB})
+target_compile_definitions(test_learning PRIVATE OTF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # The umbrella header compiles cleanly as C89, C99 and C++17.
 set(OTF_HEADER_FLAGS -Wall -Wextra -pedantic -Werror -fsyntax-only
@@ -139,3 +147,101 @@ if(OTF_FUZZ)
   endfunction()
   otf_fuzz_target(fuzz_capi fuzz/fuzz_capi.cpp)
 endif()
+# The data commands on the example files in tests/data (known truth, tests/data/README.md).
+set(DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set(LEARN $<TARGET_FILE:otf-learn>)
+set(ESCAPE_ARGS escape ${DATA}/ramps.csv --radius-um 1.75 --temperature-c 20 --height-um 1.925)
+otf_tool_test(calibrate_escape 0
+              "\"escape_velocity_um_s\": (9[5-9]|10[0-4])\\.[0-9]+.*\"stiffness_pN_per_um\": (9\\.[5-9]|10\\.[0-4])[0-9]*.*\"faxen_factor\": 2\\.360.*\"haptic_damping_Ns_per_mm\": 0\\.005"
+              ${CALIBRATE} ${ESCAPE_ARGS} --json)
+otf_tool_test(calibrate_escape_plot 0 "escape speed \\(median\\) +9[0-9]\\.[0-9]+ +um/s"
+              ${CALIBRATE} ${ESCAPE_ARGS} --plot ${CMAKE_CURRENT_BINARY_DIR}/escape.png)
+otf_tool_test(calibrate_escape_logistic 0 "\"escape_velocity_spread_um_s\": "
+              ${CALIBRATE} ${ESCAPE_ARGS} --distribution logistic --json)
+otf_tool_test(calibrate_escape_bad_distribution 2 "--distribution takes 'normal' or 'logistic'"
+              ${CALIBRATE} ${ESCAPE_ARGS} --distribution weibull)
+otf_tool_test(calibrate_escape_negative_radius 3 "radius_um is -1"
+              ${CALIBRATE} escape ${DATA}/ramps.csv --radius-um -1 --temperature-c 20 --height-um 1.925)
+otf_tool_test(calibrate_escape_height_below_radius 3 "height_um \\(1\\.5\\) must exceed radius_um"
+              ${CALIBRATE} escape ${DATA}/ramps.csv --radius-um 1.75 --temperature-c 20 --height-um 1.5)
+otf_tool_test(calibrate_escape_fractional_ramp 3 "fractional_ramp\\.csv:2, column ramp: 1\\.5 is not a whole number"
+              ${CALIBRATE} escape ${DATA}/bad/fractional_ramp.csv --radius-um 1.75 --temperature-c 20 --height-um 1.925)
+otf_tool_test(calibrate_escape_wrong_columns 3 "trials\\.csv:1: missing column 'ramp'"
+              ${CALIBRATE} escape ${DATA}/trials.csv --radius-um 1.75 --temperature-c 20 --height-um 1.925)
+otf_tool_test(calibrate_escape_no_file 2 "escape needs an input file"
+              ${CALIBRATE} escape --radius-um 1.75)
+otf_tool_test(calibrate_escape_missing_file 3 "nonexistent\\.csv: cannot open"
+              ${CALIBRATE} escape ${DATA}/nonexistent.csv --radius-um 1.75 --temperature-c 20 --height-um 1.925)
+otf_tool_test(calibrate_heights 0
+              "\"bulk_escape_velocity_um_s\": (9[7-9]|10[0-2])\\.[0-9]+.*\"height_offset_um\": 1\\.[4-7][0-9]*.*\"rms_residual_um_s\": "
+              ${CALIBRATE} heights ${DATA}/heights.csv --radius-um 1.75 --json)
+otf_tool_test(calibrate_heights_plot 0 "height offset of the focus +1\\.[0-9]+ +um"
+              ${CALIBRATE} heights ${DATA}/heights.csv --radius-um 1.75 --plot ${CMAKE_CURRENT_BINARY_DIR}/heights.png)
+otf_tool_test(calibrate_heights_negative_speed 3 "negative_speed\\.csv:3, column escape_velocity_um_s: -60 must be positive"
+              ${CALIBRATE} heights ${DATA}/bad/negative_speed.csv --radius-um 1.75)
+otf_tool_test(calibrate_psd 0
+              "\"stiffness_pN_per_um\": (9\\.|10\\.)[0-9]+, \"stiffness_err_pN_per_um\": 0\\.[0-9]+, \"corner_frequency_hz\": (4[5-9]|5[0-2])\\.[0-9]+.*\"y_stiffness_pN_per_um\": 1[12]\\.[0-9]+"
+              ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --json)
+otf_tool_test(calibrate_psd_plot 0 "corner frequency +4[0-9]\\.[0-9]+ +Hz"
+              ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20
+              --plot ${CMAKE_CURRENT_BINARY_DIR}/psd.png)
+otf_tool_test(calibrate_psd_height_below_radius 3 "height_um \\(1\\) must exceed radius_um"
+              ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --height-um 1)
+otf_tool_test(calibrate_psd_too_few 3 "at least 512 samples"
+              ${CALIBRATE} psd ${DATA}/bad/short_trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20)
+otf_tool_test(calibrate_psd_blur_too_long 3 "longer than the frame interval"
+              ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --camera-exposure-s 0.01)
+# (trace.csv is plain OU data, so the hydrodynamic model need not return its 10 pN/um;
+# unit.test_calibration checks recovery on a trace with the hydrodynamic spectrum.)
+otf_tool_test(calibrate_psd_hydrodynamic 0 "\"stiffness_pN_per_um\": [0-9.]+, "
+              ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --hydrodynamic --json)
+otf_tool_test(calibrate_psd_hydrodynamic_near_glass 3 "hydrodynamic correction is modelled for point-sampled"
+              ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --hydrodynamic --height-um 3)
+otf_tool_test(calibrate_flag_of_another_command 2 "unknown option '--hydrodynamic'"
+              ${CALIBRATE} faxen --radius-um 1.75 --height-um 2 --hydrodynamic)
+otf_tool_test(calibrate_psd_needs_rate 2 "psd needs --sample-rate-hz"
+              ${CALIBRATE} psd ${DATA}/trace.csv --radius-um 1.75 --temperature-c 20)
+
+# otf-learn
+otf_tool_test(learn_json 0
+              "\"a\": 0\\.5[0-9]*, .*\"b\": 0\\.2[0-9]*, .*\"c\": 0\\.5[0-9]*, .*\"r2\": 0\\.9[0-9]*, \"steady_state_trial\": 1[2-5], "
+              ${LEARN} ${DATA}/trials.csv --json)
+otf_tool_test(learn_table_and_plot 0 "steady-state trial +1[2-5]"
+              ${LEARN} ${DATA}/trials.csv --plot ${CMAKE_CURRENT_BINARY_DIR}/learn.png)
+otf_tool_test(learn_tolerance 0 "\"steady_state_trial\": [5-9], "
+              ${LEARN} ${DATA}/trials.csv --tolerance 0.2 --json)
+otf_tool_test(learn_help 0 "^usage: otf-learn" ${LEARN} --help)
+otf_tool_test(learn_version 0 "^otf-learn \\(otforce\\) ${PROJECT_VERSION}$" ${LEARN} --version)
+otf_tool_test(learn_no_file 2 "otf-learn needs an input file" ${LEARN} --json)
+otf_tool_test(learn_bad_tolerance 3 "relative_tolerance is 2" ${LEARN} ${DATA}/trials.csv --tolerance 2)
+otf_tool_test(learn_plot_not_png 2 "ending in \\.png" ${LEARN} ${DATA}/trials.csv --plot out.jpg)
+otf_tool_test(learn_missing_column 3 "missing_column\\.csv:1: missing column 'value'"
+              ${LEARN} ${DATA}/bad/missing_column.csv)
+otf_tool_test(learn_text_in_number 3 "text_in_number\\.csv:3, column 2 \\(value\\): 'abc' is not a number"
+              ${LEARN} ${DATA}/bad/text_in_number.csv)
+otf_tool_test(learn_nan 3 "nan\\.csv:3, column 2 \\(value\\): 'nan' is not a finite number"
+              ${LEARN} ${DATA}/bad/nan.csv)
+otf_tool_test(learn_extra_field 3 "extra_field\\.csv:3: 3 fields. the header has 2"
+              ${LEARN} ${DATA}/bad/extra_field.csv)
+otf_tool_test(learn_directory 3 "data/bad: is a directory" ${LEARN} ${DATA}/bad)
+otf_tool_test(learn_empty 3 "empty\\.csv: the file is empty" ${LEARN} ${DATA}/bad/empty.csv)
+otf_tool_test(learn_too_few 3 "too_few\\.csv: 3 distinct trials. the fit needs at least 4"
+              ${LEARN} ${DATA}/bad/too_few.csv)
+# A straight line has no exponential decay: the best estimate goes to stderr, exit 1.
+otf_tool_test(learn_not_converged 1 "did not converge"
+              ${LEARN} ${DATA}/bad/straight_line.csv --json)
+
+# The generator of the example files in tests/data (run by hand; its outputs are committed).
+add_executable(make_example_data support/make_example_data.c)
+target_include_directories(make_example_data PRIVATE support)
+target_link_libraries(make_example_data PRIVATE otforce::otforce PkgConfig::CHECK m)
+
+# Benchmarks print JSON with a baseline from the same run; the figures are read by people
+# (README), never asserted. ctest only checks that the benchmark runs and prints its keys.
+add_executable(bench_calibration bench/bench_calibration.c)
+target_include_directories(bench_calibration PRIVATE support)
+target_link_libraries(bench_calibration PRIVATE otforce::otforce PkgConfig::CHECK m)
+add_test(NAME bench.calibration_runs
+         COMMAND ${OTF_EXPECT} 0 "\"learning_fit_20_points_us\": [0-9.]+, .*\"psd_calibration_1e6_samples_ms\": [0-9.]+"
+                 $<TARGET_FILE:bench_calibration> 1)
+set_tests_properties(bench.calibration_runs PROPERTIES LABELS bench)

@@ -14,5 +14,8 @@
 #include "otforce/planner.h"
 #include "otforce/metrics.h"
 #include "otforce/teleop.h"
+#include "otforce/trap.h"
+#include "otforce/learning.h"
+#include "otforce/calibration.h"
 
 #endif /* OTFORCE_OTFORCE_H */
