@@ -37,6 +37,8 @@ endif()
 include(GNUInstallDirs)
 include(CTest)
 
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)  # the library's geometry, and the simulated rig's
+
 add_subdirectory(libotforce)
 add_subdirectory(tools)
 if(BUILD_TESTING)

@@ -1,4 +1,3 @@
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt 2.7 REQUIRED CONFIG)
 # FFTW for the power spectra (Debian's libfftw3-dev ships no CMake package).
 find_path(FFTW3_INCLUDE_DIR fftw3.h REQUIRED)

@@ -21,3 +21,12 @@ add_executable(otf-learn otf-learn/main.cpp)
 target_link_libraries(otf-learn PRIVATE otf_cli)
 
 install(TARGETS otf-calibrate otf-learn RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The simulated rig: the operator model and the paper's experiments.
+add_library(otf_sim STATIC sim/operator.cpp sim/experiments.cpp)
+target_include_directories(otf_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(otf_sim PUBLIC otforce::otforce Eigen3::Eigen)
+
+add_executable(otf-sim otf-sim/main.cpp)
+target_link_libraries(otf-sim PRIVATE otf_cli otf_sim)
+install(TARGETS otf-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -98,26 +98,55 @@ void dashed_line(cv::Mat& image, cv::Point a, cv::Point b, const cv::Scalar& c) 
     }
 }
 
-}  // namespace
-
-void save_plot(const std::string& path, const Plot& plot) {
+void check_png(const std::string& path) {
     if (path.size() < 4 || path.compare(path.size() - 4, 4, ".png") != 0)
         throw UsageError("--plot takes a file name ending in .png, not '" + path + "'");
+}
+
+void write_png(const std::string& path, const cv::Mat& image) {
+    bool written = false;
+    try {
+        written = cv::imwrite(path, image);
+    } catch (const cv::Exception& e) {
+        throw std::runtime_error(path + ": cannot write the plot: " + e.what());
+    }
+    if (!written) throw std::runtime_error(path + ": cannot write the plot");
+}
+
+cv::Mat render(const Plot& plot) {
     std::vector<const std::vector<double>*> xs, ys;
+    std::vector<double> y_extra, x_extra = plot.x_markers;
     for (const Series& s : plot.series) {
         xs.push_back(&s.x);
         ys.push_back(&s.y);
+        for (std::size_t i = 0; i < s.errors.size() && i < s.y.size(); ++i) {
+            y_extra.push_back(s.y[i] + s.errors[i]);
+            y_extra.push_back(s.y[i] - s.errors[i]);
+        }
+        if (s.style == Series::Style::bars) y_extra.push_back(0.0);  // bars stand on zero
     }
-    const Axis ax = make_axis(xs, plot.log_x, left, width - right, plot.x_markers);
-    const Axis ay = make_axis(ys, plot.log_y, height - bottom, top, {});
+    if (!plot.x_categories.empty()) {
+        x_extra.push_back(-0.6);
+        x_extra.push_back(static_cast<double>(plot.x_categories.size()) - 0.4);
+    }
+    const Axis ax = make_axis(xs, plot.log_x, left, width - right, x_extra);
+    const Axis ay = make_axis(ys, plot.log_y, height - bottom, top, y_extra);
     cv::Mat image(height, width, CV_8UC3, white);
 
-    // Grid, ticks and numbers.
-    for (double v : ticks(ax)) {
+    // Grid, ticks and numbers (or category names).
+    std::vector<double> x_ticks = ticks(ax);
+    if (!plot.x_categories.empty()) {
+        x_ticks.clear();
+        for (std::size_t i = 0; i < plot.x_categories.size(); ++i) x_ticks.push_back(double(i));
+    }
+    for (double v : x_ticks) {
         const int x = static_cast<int>(std::lround(ax.pixel(v)));
         cv::line(image, {x, top}, {x, height - bottom}, grey, 1);
         cv::line(image, {x, height - bottom}, {x, height - bottom + 6}, black, 1);
-        text(image, number(v, ax.log), {x, height - bottom + 24}, 0.5, black, 1);
+        const std::string label = plot.x_categories.empty()
+                                      ? number(v, ax.log)
+                                      : plot.x_categories[static_cast<std::size_t>(v)];
+        text(image, label, {x, height - bottom + 24}, 0.5, black, 1);
     }
     for (double v : ticks(ay)) {
         const int y = static_cast<int>(std::lround(ay.pixel(v)));
@@ -152,7 +181,19 @@ void save_plot(const std::string& path, const Plot& plot) {
                                 static_cast<int>(std::lround(ay.pixel(s.y[i]))) - origin.y);
         }
         const cv::Scalar c = colour(s.rgb);
-        if (s.style == Series::Style::points) {
+        const int zero_y = static_cast<int>(std::lround(ay.pixel(ay.log ? std::pow(10.0, ay.lo) : 0.0))) - origin.y;
+        for (std::size_t i = 0; i < s.errors.size() && i < points.size(); ++i) {
+            const int hi = static_cast<int>(std::lround(ay.pixel(s.y[i] + s.errors[i]))) - origin.y;
+            const int lo = static_cast<int>(std::lround(ay.pixel(s.y[i] - s.errors[i]))) - origin.y;
+            cv::line(frame, {points[i].x, lo}, {points[i].x, hi}, black, 1, cv::LINE_AA);
+            cv::line(frame, {points[i].x - 8, hi}, {points[i].x + 8, hi}, black, 1, cv::LINE_AA);
+            cv::line(frame, {points[i].x - 8, lo}, {points[i].x + 8, lo}, black, 1, cv::LINE_AA);
+        }
+        if (s.style == Series::Style::bars) {
+            for (const cv::Point& p : points)
+                cv::rectangle(frame, {p.x - 40, std::min(p.y, zero_y)}, {p.x + 40, std::max(p.y, zero_y)}, c,
+                              cv::FILLED);
+        } else if (s.style == Series::Style::points) {
             for (const cv::Point& p : points) cv::circle(frame, p, 3, c, cv::FILLED, cv::LINE_AA);
         } else {
             std::vector<cv::Point> polyline;
@@ -174,7 +215,9 @@ void save_plot(const std::string& path, const Plot& plot) {
     int y = box_top + 20;
     for (const Series& s : plot.series) {
         const int x = width - right - 260;
-        if (s.style == Series::Style::points)
+        if (s.style == Series::Style::bars)
+            cv::rectangle(image, {x + 4, y - 12}, {x + 20, y + 2}, colour(s.rgb), cv::FILLED);
+        else if (s.style == Series::Style::points)
             cv::circle(image, {x + 12, y - 5}, 4, colour(s.rgb), cv::FILLED, cv::LINE_AA);
         else
             cv::line(image, {x, y - 5}, {x + 24, y - 5}, colour(s.rgb), 2, cv::LINE_AA);
@@ -185,13 +228,25 @@ void save_plot(const std::string& path, const Plot& plot) {
         text(image, note, {width - right - 260, y}, 0.5, cv::Scalar(60, 60, 60));
         y += 22;
     }
-    bool written = false;
-    try {
-        written = cv::imwrite(path, image);
-    } catch (const cv::Exception& e) {
-        throw std::runtime_error(path + ": cannot write the plot: " + e.what());
-    }
-    if (!written) throw std::runtime_error(path + ": cannot write the plot");
+    return image;
+}
+
+}  // namespace
+
+void save_plot(const std::string& path, const Plot& plot) {
+    check_png(path);
+    write_png(path, render(plot));
+}
+
+void save_plots(const std::string& path, const std::vector<Plot>& plots, int columns) {
+    check_png(path);
+    if (plots.empty() || columns < 1) throw std::invalid_argument("save_plots needs plots and columns");
+    const int rows = (static_cast<int>(plots.size()) + columns - 1) / columns;
+    cv::Mat sheet(rows * height, columns * width, CV_8UC3, white);
+    for (std::size_t i = 0; i < plots.size(); ++i)
+        render(plots[i]).copyTo(sheet(cv::Rect(static_cast<int>(i % columns) * width,
+                                               static_cast<int>(i / columns) * height, width, height)));
+    write_png(path, sheet);
 }
 
 }  // namespace otf::cli

@@ -8,11 +8,12 @@
 namespace otf::cli {
 
 struct Series {
-    enum class Style { points, line, steps };
+    enum class Style { points, line, steps, bars };
     std::string label;
     std::vector<double> x, y;
     Style style = Style::points;
-    unsigned rgb = 0x1f77b4;  // colour as 0xRRGGBB
+    unsigned rgb = 0x1f77b4;     // colour as 0xRRGGBB
+    std::vector<double> errors;  // optional: +- error bars, one per point
 };
 
 struct Plot {
@@ -22,10 +23,14 @@ struct Plot {
     std::vector<double> x_markers;        // dashed vertical lines
     std::vector<std::string> notes;       // lines of text under the legend
     bool legend_bottom = false;           // legend and notes bottom right instead of top right
+    std::vector<std::string> x_categories;  // if set: x ticks at 0, 1, ... with these names
 };
 
 // Writes the plot as a PNG; a path that does not end in .png is a usage error, a file
 // that cannot be written a failure.
 void save_plot(const std::string& path, const Plot& plot);
+
+// Several plots tiled `columns` wide into one PNG, like a figure's panels.
+void save_plots(const std::string& path, const std::vector<Plot>& plots, int columns);
 
 }  // namespace otf::cli

@@ -43,13 +43,13 @@ void plot_escape(const std::string& path, const otf_escape_result& r, int distri
     for (double v : per_ramp)
         if (v > 0) escaped.push_back(v);
     std::sort(escaped.begin(), escaped.end());
-    cli::Series data{"ramps (empirical)", {}, {}, cli::Series::Style::steps, data_rgb};
+    cli::Series data{"ramps (empirical)", {}, {}, cli::Series::Style::steps, data_rgb, {}};
     for (std::size_t i = 0; i < escaped.size(); ++i) {
         data.x.push_back(escaped[i]);
         data.y.push_back(static_cast<double>(i + 1) / per_ramp.size());
     }
     cli::Series fit{distribution == OTF_ESCAPE_NORMAL ? "normal fit" : "logistic fit", {}, {},
-                    cli::Series::Style::line, fit_rgb};
+                    cli::Series::Style::line, fit_rgb, {}};
     const double lo = r.escape_velocity_um_s - 4 * r.escape_velocity_spread_um_s;
     const double hi = r.escape_velocity_um_s + 4 * r.escape_velocity_spread_um_s;
     for (int i = 0; i <= 200; ++i) {
@@ -140,7 +140,7 @@ cli::Report heights(const cli::Args& args, const std::string& input) {
         plot.title = "Escape speed against height (Faxen fit)";
         plot.x_label = "nominal centre height (um)";
         plot.y_label = "escape speed (um/s)";
-        cli::Series model{"v_bulk / faxen(h + offset)", {}, {}, cli::Series::Style::line, fit_rgb};
+        cli::Series model{"v_bulk / faxen(h + offset)", {}, {}, cli::Series::Style::line, fit_rgb, {}};
         const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
         for (int i = 0; i <= 200; ++i) {
             const double x = *lo + (*hi - *lo) * i / 200.0;
@@ -149,7 +149,7 @@ cli::Report heights(const cli::Args& args, const std::string& input) {
             model.x.push_back(x);
             model.y.push_back(fit.bulk_escape_velocity_um_s / factor);
         }
-        plot.series = {{"measured", h, v, cli::Series::Style::points, data_rgb}, model};
+        plot.series = {{"measured", h, v, cli::Series::Style::points, data_rgb, {}}, model};
         plot.legend_bottom = true;
         plot.notes = {"bulk " + otf::cli::format_value("%.1f", fit.bulk_escape_velocity_um_s) + " +- " +
                           otf::cli::format_value("%.1f", fit.bulk_escape_velocity_err_um_s) + " um/s",
@@ -249,9 +249,9 @@ cli::Report psd(const cli::Args& args, const std::string& input) {
                                         x.size(), rate));
             log_bin(f, power, fb, pb);
             plot.series.push_back({std::string(axis) + " measured", fb, pb, cli::Series::Style::points,
-                                   axis[0] == 'x' ? data_rgb : second_rgb});
+                                   axis[0] == 'x' ? data_rgb : second_rgb, {}});
             plot.series.push_back({std::string(axis) + " fit", f, model, cli::Series::Style::line,
-                                   axis[0] == 'x' ? fit_rgb : 0xff7f0e});
+                                   axis[0] == 'x' ? fit_rgb : 0xff7f0e, {}});
             plot.x_markers.push_back(r.corner_frequency_hz);
             plot.notes.push_back(std::string(axis) + ": f_c " + otf::cli::format_value("%.1f", r.corner_frequency_hz) +
                                  " Hz, k " + otf::cli::format_value("%.3g", r.stiffness_pN_per_um) + " pN/um");

@@ -1,0 +1,176 @@
+// otf-sim: the paper's Experiments I and II (section 8) in simulation, with a simulated
+// operator under visual feedback only (V) and with haptic guidance (V+H).
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "cli/cli.hpp"
+#include "cli/plot.hpp"
+#include "cli/progress.hpp"
+#include "otforce/otforce.h"
+#include "sim/experiments.hpp"
+
+namespace {
+
+using otf::sim::Condition;
+
+const char* const usage_text =
+    "usage: otf-sim COMMAND [--trials N] [--seed S] [--json] [--plot out.png]\n"
+    "\n"
+    "The paper's experiments with a simulated operator, under V (visual feedback only: no\n"
+    "force displayed) and V+H (the guidance forces displayed).\n"
+    "\n"
+    "commands:\n"
+    "  experiment1   steer four spheres past obstacles to an anchor (virtual scene, Fig. 9);\n"
+    "                per condition, mean and sd over trials of completion_time_s,\n"
+    "                steering_contact_s, steering_max_penetration_um, binding_contact_s,\n"
+    "                binding_max_penetration_um, binding_max_angle_deg (Fig. 10)\n"
+    "  experiment2   bind two spheres left and right of an anchor on the simulated rig\n"
+    "                (trap with finite escape force); per condition success_rate,\n"
+    "                angle_deviation_deg, elevation_difference_um (Table 2, Fig. 13)\n"
+    "\n"
+    "options:\n"
+    "  --trials N    trials per condition (default 20)\n"
+    "  --seed S      first random seed (default 1); trial i uses S + i\n"
+    "  --json        one JSON object: {\"conditions\": {\"V\": {...}, \"V+H\": {...}}}\n"
+    "  --plot F.png  bars with sd like the paper's figure\n"
+    "\n"
+    "exit codes: 0 ok, 1 failure, 2 usage error\n";
+
+struct Stat {
+    double mean = 0, sd = 0;
+};
+
+Stat stat(const std::vector<double>& v) {
+    Stat s;
+    if (v.empty()) return {NAN, NAN};
+    for (double x : v) s.mean += x;
+    s.mean /= static_cast<double>(v.size());
+    for (double x : v) s.sd += (x - s.mean) * (x - s.mean);
+    s.sd = v.size() > 1 ? std::sqrt(s.sd / static_cast<double>(v.size() - 1)) : 0.0;
+    return s;
+}
+
+struct Measure {
+    const char* key;
+    const char* label;
+    const char* unit;
+    std::vector<double> values[2];  // V, V+H
+};
+
+void report(const char* experiment, std::vector<Measure>& measures, int trials, long seed, bool json,
+            const std::string& plot_path) {
+    const char* names[2] = {"V", "V+H"};
+    if (json) {
+        std::printf("{\"experiment\": \"%s\", \"trials\": %d, \"seed\": %ld, \"conditions\": {", experiment,
+                    trials, seed);
+        for (int c = 0; c < 2; ++c) {
+            std::printf("%s\"%s\": {", c ? ", " : "", names[c]);
+            for (std::size_t m = 0; m < measures.size(); ++m) {
+                const Stat s = stat(measures[m].values[c]);
+                std::printf("%s\"%s\": {\"mean\": %.6g, \"sd\": %.6g}", m ? ", " : "", measures[m].key,
+                            s.mean, s.sd);
+            }
+            std::printf("}");
+        }
+        std::printf("}}\n");
+    } else {
+        std::printf("%-34s %22s %22s\n", "measure (mean +- sd)", "V", "V+H");
+        for (Measure& m : measures) {
+            char cells[2][64];
+            for (int c = 0; c < 2; ++c) {
+                const Stat s = stat(m.values[c]);
+                std::snprintf(cells[c], sizeof cells[c], "%.3g +- %.2g %s", s.mean, s.sd, m.unit);
+            }
+            std::printf("%-34s %22s %22s\n", m.label, cells[0], cells[1]);
+        }
+    }
+    if (plot_path.empty()) return;
+    std::vector<otf::cli::Plot> panels;
+    for (Measure& m : measures) {
+        otf::cli::Plot p;
+        p.title = m.label;
+        p.y_label = std::string(m.key);
+        p.x_categories = {"V", "V+H"};
+        for (int c = 0; c < 2; ++c) {
+            const Stat s = stat(m.values[c]);
+            otf::cli::Series bar{names[c], {double(c)}, {s.mean}, otf::cli::Series::Style::bars,
+                                 c ? 0x2ca02cu : 0x7f7f7fu, {s.sd}};
+            p.series.push_back(bar);
+        }
+        panels.push_back(p);
+    }
+    otf::cli::save_plots(plot_path, panels, 3);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    return otf::cli::run("otf-sim", [&] {
+        const std::vector<std::string> words(argv + 1, argv + argc);
+        if (words.empty()) throw otf::cli::UsageError("no command given");
+        if (words[0] == "--help" || words[0] == "-h") return std::fputs(usage_text, stdout), otf::cli::exit_ok;
+        if (words[0] == "--version") {
+            std::printf("otf-sim (otforce) %s\n", otf_version_string());
+            return otf::cli::exit_ok;
+        }
+        const std::string command = words[0];
+        if (command != "experiment1" && command != "experiment2")
+            throw otf::cli::UsageError("unknown command '" + command + "'");
+        const otf::cli::Args args({words.begin() + 1, words.end()}, {"trials", "seed", "plot"}, {"json", "help"});
+        if (args.flag("help")) return std::fputs(usage_text, stdout), otf::cli::exit_ok;
+        const double trials_value = args.number("trials", 20);
+        const double seed_value = args.number("seed", 1);
+        if (!(trials_value >= 1 && trials_value <= 10000 && trials_value == std::floor(trials_value)))
+            throw otf::cli::UsageError("--trials takes a whole number from 1 to 10000");
+        if (!(seed_value >= 0 && seed_value < 1e15 && seed_value == std::floor(seed_value)))
+            throw otf::cli::UsageError("--seed takes a whole number >= 0");
+        const int trials = static_cast<int>(trials_value);
+        const long seed = static_cast<long>(seed_value);
+        const std::string plot_path = args.text("plot", "");
+        const otf::sim::OperatorParams hand;
+        const Condition conditions[2] = {Condition::visual, Condition::visual_haptic};
+        otf::cli::Progress progress(command, static_cast<std::size_t>(2 * trials));
+        std::size_t done = 0;
+        if (command == "experiment1") {
+            std::vector<Measure> m = {
+                {"completion_time_s", "task completion time", "s", {}},
+                {"steering_contact_s", "steering: contact duration", "s", {}},
+                {"steering_max_penetration_um", "steering: max penetration", "um", {}},
+                {"binding_contact_s", "binding: contact duration", "s", {}},
+                {"binding_max_penetration_um", "binding: max penetration", "um", {}},
+                {"binding_max_angle_deg", "binding: max angular deviation", "deg", {}},
+            };
+            for (int c = 0; c < 2; ++c)
+                for (int i = 0; i < trials; ++i) {
+                    const otf::sim::ExperimentOneTrial t =
+                        otf::sim::run_experiment_one(conditions[c], static_cast<std::uint64_t>(seed + i), hand);
+                    const double v[6] = {t.completion_time_s, t.steering_contact_s, t.steering_max_penetration_um,
+                                         t.binding_contact_s, t.binding_max_penetration_um, t.binding_max_angle_deg};
+                    for (int k = 0; k < 6; ++k) m[k].values[c].push_back(v[k]);
+                    progress.update(++done);
+                }
+            report("1", m, trials, seed, args.flag("json"), plot_path);
+        } else {
+            std::vector<Measure> m = {
+                {"success_rate", "success rate (no escape)", "", {}},
+                {"angle_deviation_deg", "in-plane angular deviation", "deg", {}},
+                {"elevation_difference_um", "elevation difference", "um", {}},
+            };
+            for (int c = 0; c < 2; ++c)
+                for (int i = 0; i < trials; ++i) {
+                    for (const otf::sim::ExperimentTwoSphere& s :
+                         otf::sim::run_experiment_two(conditions[c], static_cast<std::uint64_t>(seed + i), hand)) {
+                        m[0].values[c].push_back(s.bound ? 1.0 : 0.0);
+                        if (!s.bound) continue;
+                        m[1].values[c].push_back(s.angle_deviation_deg);
+                        m[2].values[c].push_back(s.elevation_difference_um);
+                    }
+                    progress.update(++done);
+                }
+            report("2", m, trials, seed, args.flag("json"), plot_path);
+        }
+        return otf::cli::exit_ok;
+    });
+}
