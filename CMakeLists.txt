@@ -29,6 +29,8 @@ include(GNUInstallDirs)
 include(CTest)
 
 add_subdirectory(libotforce)
+find_package(PkgConfig REQUIRED)
+add_subdirectory(drivers)
 add_subdirectory(tools)
 if(BUILD_TESTING)
   add_subdirectory(tests)

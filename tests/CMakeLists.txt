@@ -20,6 +20,16 @@ otf_check_test(test_physics unit unit/test_physics.c)
 otf_check_test(test_frames unit unit/test_frames.c)
 otf_check_test(test_old_struct abi abi/old_struct.c)
 
+# libotforce_drivers: the sim backends directly, the serial ones against otf-emu.
+function(otf_driver_test name source)
+  otf_check_test(${name} drivers ${source})
+  target_link_libraries(${name} PRIVATE otforce::otforce_drivers)
+  target_compile_definitions(${name} PRIVATE OTF_EMU_PATH="$<TARGET_FILE:otf-emu>")
+  add_dependencies(${name} otf-emu)
+endfunction()
+otf_driver_test(test_stage_sim drivers/test_stage_sim.c)
+otf_driver_test(test_stage_serial drivers/test_stage_serial.c)
+
 # The umbrella header compiles cleanly as C89, C99 and C++17.
 set(OTF_HEADER_FLAGS -Wall -Wextra -pedantic -Werror -fsyntax-only
     -I${OTF_PUBLIC_INCLUDE} -I${OTF_GENERATED_INCLUDE})
@@ -39,6 +49,26 @@ add_test(NAME abi.symbols
                  ${PROJECT_SOURCE_DIR}/libotforce/otforce.map $<TARGET_FILE:otforce>)
 set_tests_properties(abi.header_c89 abi.header_c99 abi.header_cxx17 abi.header_lint
                      abi.symbols PROPERTIES LABELS abi)
+
+# libotforce_drivers is held to the same rules, with its own headers and version script.
+set(OTF_DRIVERS_INCLUDE ${PROJECT_SOURCE_DIR}/drivers/include)
+foreach(std c89 c99)
+  add_test(NAME abi.drivers_header_${std}
+           COMMAND ${CMAKE_C_COMPILER} -std=${std} ${OTF_HEADER_FLAGS} -I${OTF_DRIVERS_INCLUDE}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/abi/drivers_header.c)
+endforeach()
+add_test(NAME abi.drivers_header_cxx17
+         COMMAND ${CMAKE_CXX_COMPILER} -x c++ -std=c++17 ${OTF_HEADER_FLAGS} -I${OTF_DRIVERS_INCLUDE}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/abi/drivers_header.c)
+add_test(NAME abi.drivers_header_lint
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/abi/header_lint.sh
+                 ${OTF_DRIVERS_INCLUDE} ${OTF_GENERATED_INCLUDE})
+add_test(NAME abi.drivers_symbols
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/abi/symbols.sh ${OTF_DRIVERS_INCLUDE}
+                 ${PROJECT_SOURCE_DIR}/drivers/otforce_drivers.map
+                 $<TARGET_FILE:otforce_drivers>)
+set_tests_properties(abi.drivers_header_c89 abi.drivers_header_c99 abi.drivers_header_cxx17
+                     abi.drivers_header_lint abi.drivers_symbols PROPERTIES LABELS abi)
 
 # An outside project finds the installed library by find_package and by pkg-config.
 list(JOIN OTF_SANITIZER_FLAGS " " OTF_CONSUMER_FLAGS)

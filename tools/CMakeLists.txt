@@ -7,3 +7,10 @@ add_executable(otf-calibrate otf-calibrate/main.cpp)
 target_link_libraries(otf-calibrate PRIVATE otf_cli)
 
 install(TARGETS otf-calibrate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# otf-emu: the device emulator the driver tests and the throughput benchmark run against.
+add_executable(otf-emu otf-emu/main.cpp otf-emu/jena_nv40.cpp otf-emu/pi_gcs.cpp)
+target_link_libraries(otf-emu PRIVATE otf_cli)
+# Header-only: the termios speed table of the drivers.
+target_include_directories(otf-emu PRIVATE ${PROJECT_SOURCE_DIR}/drivers/src)
+install(TARGETS otf-emu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

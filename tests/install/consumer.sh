@@ -9,7 +9,7 @@ mkdir -p "$work"
 prefix="$work/prefix"
 cmake --install "$build_dir" --prefix "$prefix" > "$work/install.log"
 
-for f in include/otforce/otforce.h include/otforce/version.h; do
+for f in include/otforce/otforce.h include/otforce/version.h include/otforce/drivers.h; do
   [ -f "$prefix/$f" ] || { echo "consumer.sh: $f was not installed"; exit 1; }
 done
 library=$(find "$prefix" -name 'libotforce.so.*.*.*' | head -n 1)
@@ -32,5 +32,5 @@ moved_libdir="$work/moved/${libdir#"$prefix"/}"
 PKG_CONFIG_PATH="$moved_libdir/pkgconfig"
 export PKG_CONFIG_PATH
 # shellcheck disable=SC2046 # word splitting of the flags is intended
-"$cc" $extra "$source_dir/main.c" -o "$work/pc-consumer" $(pkg-config --cflags --libs otforce)
+"$cc" $extra "$source_dir/main.c" -o "$work/pc-consumer" $(pkg-config --cflags --libs otforce otforce_drivers)
 LD_LIBRARY_PATH="$moved_libdir" "$work/pc-consumer"

@@ -27,6 +27,12 @@ static inline double otf_test_uniform(otf_test_rng *rng, double lo, double hi) {
     return lo + (hi - lo) * (double)(otf_test_next(rng) >> 11) * (1.0 / 9007199254740992.0);
 }
 
+/* Where the thread's last message is read; the driver tests point it at
+ * otf_drivers_last_error, libotforce_drivers' own. */
+#ifndef OTF_TEST_LAST_ERROR
+#define OTF_TEST_LAST_ERROR otf_last_error
+#endif
+
 /* A call failed as it should: the expected status, and a message on this thread that
  * names `fragment` (a parameter name, usually). */
 #define OTF_ASSERT_FAILS(call, expected_status, fragment)                               \
@@ -34,16 +40,16 @@ static inline double otf_test_uniform(otf_test_rng *rng, double lo, double hi) {
         int otf_status_ = (call);                                                       \
         ck_assert_msg(otf_status_ == (expected_status), "%s returned %d (%s), not %d", \
                       #call, otf_status_, otf_strerror(otf_status_), (expected_status)); \
-        ck_assert_msg(strstr(otf_last_error(), (fragment)) != NULL,                     \
+        ck_assert_msg(strstr(OTF_TEST_LAST_ERROR(), (fragment)) != NULL,                \
                       "message of %s is \"%s\"; it should name \"%s\"", #call,          \
-                      otf_last_error(), (fragment));                                    \
+                      OTF_TEST_LAST_ERROR(), (fragment));                               \
     } while (0)
 
 #define OTF_ASSERT_OK(call)                                                             \
     do {                                                                                \
         int otf_status_ = (call);                                                       \
         ck_assert_msg(otf_status_ == OTF_OK, "%s returned %d (%s): %s", #call,          \
-                      otf_status_, otf_strerror(otf_status_), otf_last_error());        \
+                      otf_status_, otf_strerror(otf_status_), OTF_TEST_LAST_ERROR());   \
     } while (0)
 
 /* Runs a suite and turns its result into an exit code. */

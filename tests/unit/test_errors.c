@@ -7,7 +7,10 @@
 
 static const int all_statuses[] = {OTF_OK,          OTF_E_NULL,     OTF_E_INVALID_ARG,
                                    OTF_E_DOMAIN,    OTF_E_STRUCT_SIZE, OTF_E_CAPACITY,
-                                   OTF_E_NO_MEMORY, OTF_E_INTERNAL};
+                                   OTF_E_NO_MEMORY, OTF_E_INTERNAL,
+                                   OTF_E_TIMEOUT,   OTF_E_PROTOCOL, OTF_E_DEVICE,
+                                   OTF_E_DISCONNECTED, OTF_E_STALLED, OTF_E_FAULTED,
+                                   OTF_E_IO};
 #define N_STATUSES ((int)(sizeof all_statuses / sizeof all_statuses[0]))
 
 START_TEST(every_status_has_its_own_name) {
@@ -34,6 +37,13 @@ START_TEST(status_values_are_pinned) {
     ck_assert_int_eq(OTF_E_CAPACITY, -5);
     ck_assert_int_eq(OTF_E_NO_MEMORY, -6);
     ck_assert_int_eq(OTF_E_INTERNAL, -7);
+    ck_assert_int_eq(OTF_E_TIMEOUT, -8);
+    ck_assert_int_eq(OTF_E_PROTOCOL, -9);
+    ck_assert_int_eq(OTF_E_DEVICE, -10);
+    ck_assert_int_eq(OTF_E_DISCONNECTED, -11);
+    ck_assert_int_eq(OTF_E_STALLED, -12);
+    ck_assert_int_eq(OTF_E_FAULTED, -13);
+    ck_assert_int_eq(OTF_E_IO, -14);
 }
 END_TEST
 

@@ -51,6 +51,11 @@ double Args::number(const std::string& name, const std::string& command) const {
     return number(name, 0.0);
 }
 
+std::string Args::text(const std::string& name, const std::string& fallback) const {
+    const auto it = values_.find(name);
+    return it == values_.end() ? fallback : it->second;
+}
+
 void print_report(const std::vector<Row>& rows, bool json) {
     if (json) {
         std::printf("{");

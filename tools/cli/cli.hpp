@@ -33,6 +33,8 @@ public:
     double number(const std::string& name, double fallback) const;
     // A required number: its absence is a usage error naming `command`.
     double number(const std::string& name, const std::string& command) const;
+    // The option's text; `fallback` when absent.
+    std::string text(const std::string& name, const std::string& fallback) const;
 
 private:
     std::map<std::string, std::string> values_;

@@ -82,7 +82,14 @@ typedef enum otf_status {
     OTF_E_STRUCT_SIZE = -4,   /* an option struct whose struct_size this version cannot read */
     OTF_E_CAPACITY = -5,      /* a caller-allocated array is too small */
     OTF_E_NO_MEMORY = -6,     /* an allocation failed */
-    OTF_E_INTERNAL = -7       /* a bug in libotforce; the message says where */
+    OTF_E_INTERNAL = -7,      /* a bug in libotforce; the message says where */
+    OTF_E_TIMEOUT = -8,       /* a device did not answer within the call's timeout */
+    OTF_E_PROTOCOL = -9,      /* a device's reply was garbled or cut short */
+    OTF_E_DEVICE = -10,       /* the device reported an error (ErrorCode,<n>; GCS ERR?) */
+    OTF_E_DISCONNECTED = -11, /* the device went away (EIO: unplugged or powered off) */
+    OTF_E_STALLED = -12,      /* the device held the link (XOFF) past the timeout */
+    OTF_E_FAULTED = -13,      /* the handle faulted earlier and refuses further commands */
+    OTF_E_IO = -14            /* a device could not be opened or configured */
 } otf_status;
 
 /* A static, human-readable name for a status code; never NULL. */

@@ -14,6 +14,13 @@ OTF_API const char* otf_strerror(int status) {
         case OTF_E_CAPACITY: return "output array capacity too small";
         case OTF_E_NO_MEMORY: return "out of memory";
         case OTF_E_INTERNAL: return "internal error in libotforce";
+        case OTF_E_TIMEOUT: return "the device did not answer in time";
+        case OTF_E_PROTOCOL: return "garbled or partial reply from the device";
+        case OTF_E_DEVICE: return "the device reported an error";
+        case OTF_E_DISCONNECTED: return "the device was disconnected";
+        case OTF_E_STALLED: return "the device stalled the link";
+        case OTF_E_FAULTED: return "the handle faulted earlier; reopen the device";
+        case OTF_E_IO: return "the device could not be opened or configured";
     }
     return "unknown otforce status code";
 }

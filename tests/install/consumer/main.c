@@ -3,6 +3,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include <otforce/drivers.h>
 #include <otforce/otforce.h>
 
 int main(void) {
@@ -14,6 +15,18 @@ int main(void) {
     if (otf_physics_max_safe_speed(&speed_um_s, 100.0, 1.75, 1.925) != OTF_OK) {
         fprintf(stderr, "%s\n", otf_last_error());
         return 1;
+    }
+    {
+        /* libotforce_drivers installs alongside: a simulated stage opens by URI. */
+        otf_stage *stage = NULL;
+        double xyz_um[3];
+        if (otf_stage_open(&stage, "sim:?travel_um=100", NULL) != OTF_OK ||
+            otf_stage_position(xyz_um, 1, stage) != OTF_OK) {
+            fprintf(stderr, "%s\n", otf_drivers_last_error());
+            return 1;
+        }
+        otf_stage_free(stage);
+        if (xyz_um[0] != 50.0) return 1;
     }
     printf("otforce %s: safe speed %.1f um/s\n", otf_version_string(), speed_um_s);
     return speed_um_s > 42.3 && speed_um_s < 42.5 ? 0 : 1;

@@ -1,0 +1,49 @@
+# libotforce_drivers: the device drivers (stage, haptic) as their own shared library, with
+# the conventions of libotforce (otforce/common.h) and its own version script.
+pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
+
+add_library(otforce_drivers SHARED
+  ${PROJECT_SOURCE_DIR}/libotforce/src/core/error.cpp
+  src/uri/uri.cpp
+  src/serial/ascii.cpp
+  src/serial/serial_link.cpp
+  src/stage/stage.cpp
+  src/stage/sim_stage.cpp
+  src/stage/jena_nv40.cpp
+  src/stage/pi_gcs.cpp
+  src/capi/device.cpp
+  src/capi/stage.cpp)
+add_library(otforce::otforce_drivers ALIAS otforce_drivers)
+
+target_include_directories(otforce_drivers
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE src ${PROJECT_SOURCE_DIR}/libotforce/src)
+target_compile_definitions(otforce_drivers PRIVATE OTF_BUILDING)
+find_package(Threads REQUIRED)
+# otforce is PUBLIC: the headers include otforce/common.h and otf_strerror names the codes.
+target_link_libraries(otforce_drivers PUBLIC otforce::otforce
+                      PRIVATE PkgConfig::SERIALPORT Threads::Threads ${CMAKE_DL_LIBS})
+
+set(OTF_DRIVERS_VERSION_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/otforce_drivers.map)
+target_link_options(otforce_drivers PRIVATE
+  "LINKER:--version-script=${OTF_DRIVERS_VERSION_SCRIPT}" "LINKER:--no-undefined")
+set_target_properties(otforce_drivers PROPERTIES
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}
+  C_VISIBILITY_PRESET hidden
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON
+  LINK_DEPENDS ${OTF_DRIVERS_VERSION_SCRIPT})
+
+install(TARGETS otforce_drivers EXPORT otforceTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/otforce DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.h")
+file(RELATIVE_PATH OTF_PC_TO_PREFIX "/p/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/p")
+configure_file(cmake/otforce_drivers.pc.in ${CMAKE_CURRENT_BINARY_DIR}/otforce_drivers.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/otforce_drivers.pc
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

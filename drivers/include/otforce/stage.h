@@ -1,0 +1,103 @@
+/*
+ * otforce/stage.h - the XYZ piezo stage (SPEC sections 1 and 10).
+ *
+ * Positions are in micrometres in the stage's own frame, interleaved x, y, z; channel or
+ * axis 0/1/2 (Jena) or the URI's axes (PI, default 1,2,3) are x, y and z.
+ *
+ * Open       otf_stage_open reads the travel from the device (Jena dspclmin/dspclmax,
+ *            PI TMN?/TMX?), switches every axis to closed loop and remote control (Jena
+ *            setk + cloop, checked with stat; PI SVO, checked with SVO?) and reads the
+ *            position.
+ * Moves      A target outside the travel is clamped to it; the clamped axes are
+ *            reported and the out-of-travel value is never sent. Only axes whose
+ *            setpoint changes are sent; when all three change, the Jena backend sends
+ *            one setall and the PI backend one MOV.
+ * Backends   jena-nv40:PATH?baud=B   RS-232 19200 8N1 by default, CR-terminated, XON after
+ *                                    every processed command (SPEC section 10). The
+ *                                    driver handles XON/XOFF itself, in band.
+ *            pi-gcs:PATH?baud=B&axes=1,2,3   LF-terminated GCS ASCII; ERR? after each
+ *                                    command that sets something.
+ *            sim:?travel_um=T&slew_um_s=S&tau_s=L   travel [0, T] on each axis, a
+ *                                    slew-rate limit and a first-order lag (defaults
+ *                                    80 um, 1000 um/s, 0.002 s).
+ * Stream     otf_stage_stream_start runs the moves in a thread of the handle's own:
+ *            otf_stage_stream_target only stores the newest target and returns at once,
+ *            so a slow link never slows the caller's loop (the 1 kHz haptic loop); the
+ *            thread sends the newest target whenever the previous move has finished, and
+ *            targets it never got to are superseded, not queued.
+ *
+ * Thread safety: one handle may be used from several threads; its calls are serialised.
+ */
+#ifndef OTFORCE_STAGE_H
+#define OTFORCE_STAGE_H
+
+#include "otforce/device.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct otf_stage otf_stage;
+
+/* Append-only; see common.h for the struct_size rules. */
+typedef struct otf_stage_options {
+    uint32_t struct_size;
+    double timeout_s; /* longest wait for one reply; default 0.5 s, at most 60 s */
+} otf_stage_options;
+
+OTF_API int otf_stage_options_init(otf_stage_options *opts, uint32_t struct_size);
+
+/* Opens the stage named by uri (see above and otforce/device.h); opts may be NULL. */
+OTF_API int otf_stage_open(otf_stage **out, const char *uri, const otf_stage_options *opts);
+
+/* Stops the stream thread, closes the device and releases the handle; NULL is a no-op. */
+OTF_API void otf_stage_free(otf_stage *stage);
+
+/* The travel read at open: two points, the minimum then the maximum xyz (um).
+ * out_capacity is in points and must be at least 2. */
+OTF_API int otf_stage_travel(double *out_min_max_xyz_um, size_t out_capacity,
+                             const otf_stage *stage);
+
+/* Moves to target_xyz_um (one point). out_sent_xyz_um (capacity in points, may be NULL
+ * with capacity 0) receives the setpoint sent after clamping; out_clamped_axes (may be
+ * NULL) receives the otf_axis_bit mask of the axes that were clamped to the travel.
+ * A non-finite target is refused with OTF_E_INVALID_ARG. */
+OTF_API int otf_stage_move(double *out_sent_xyz_um, size_t out_capacity,
+                           int32_t *out_clamped_axes, otf_stage *stage,
+                           const double *target_xyz_um);
+
+/* Reads the measured position from the device (one point). */
+OTF_API int otf_stage_position(double *out_xyz_um, size_t out_capacity, otf_stage *stage);
+
+/* The last position read or setpoint confirmed before any fault (one point): where a
+ * faulted stage holds. */
+OTF_API int otf_stage_last_good_position(double *out_xyz_um, size_t out_capacity,
+                                         const otf_stage *stage);
+
+/* OTF_OK while healthy, else the status that faulted the handle. */
+OTF_API int otf_stage_fault(int32_t *out_status, const otf_stage *stage);
+
+/* Starts the stream thread (see above); starting a running stream is a no-op. */
+OTF_API int otf_stage_stream_start(otf_stage *stage);
+
+/* Stores the newest target for the stream thread and returns at once. Refused while the
+ * stream is stopped, for a non-finite target, and on a faulted handle. */
+OTF_API int otf_stage_stream_target(otf_stage *stage, const double *target_xyz_um);
+
+/* Counts since the stream started: targets given, moves sent, targets superseded before
+ * they were sent. Any output may be NULL. */
+OTF_API int otf_stage_stream_stats(uint64_t *out_targets, uint64_t *out_moves,
+                                   uint64_t *out_superseded, const otf_stage *stage);
+
+/* Stops the stream thread after the move in flight, if any; a stopped stream is a no-op. */
+OTF_API int otf_stage_stream_stop(otf_stage *stage);
+
+/* Copies the message of the last failing call on this handle, snprintf-style. Returns the
+ * message length, or OTF_E_NULL for a NULL handle. */
+OTF_API int otf_stage_last_error_copy(char *buf, size_t buf_len, const otf_stage *stage);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* OTFORCE_STAGE_H */

@@ -1,0 +1,29 @@
+// The termios speed constant of a standard baud rate. Header-only, because otf-emu sets
+// the same speeds on its side of the pseudo-terminal.
+#pragma once
+
+#include <termios.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace otf::drivers {
+
+inline speed_t termios_speed(int baud) {
+    switch (baud) {
+        case 1200: return B1200;
+        case 2400: return B2400;
+        case 4800: return B4800;
+        case 9600: return B9600;
+        case 19200: return B19200;
+        case 38400: return B38400;
+        case 57600: return B57600;
+        case 115200: return B115200;
+        case 230400: return B230400;
+        case 460800: return B460800;
+        case 921600: return B921600;
+    }
+    throw std::invalid_argument(std::to_string(baud) + " is not a standard baud rate");
+}
+
+}  // namespace otf::drivers

@@ -1,0 +1,164 @@
+#include "stage/stage.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "uri/uri.hpp"
+
+namespace otf::drivers {
+
+namespace {
+
+std::unique_ptr<StageBackend> open_backend(const Uri& uri, double timeout_s) {
+    if (uri.scheme() == "jena-nv40") return open_jena_nv40(uri, timeout_s);
+    if (uri.scheme() == "pi-gcs") return open_pi_gcs(uri, timeout_s);
+    if (uri.scheme() == "sim") return open_sim_stage(uri);
+    throw Error(OTF_E_INVALID_ARG, "device URI '" + uri.text() + "': unknown stage scheme '" +
+                                       uri.scheme() + ":' (known: jena-nv40:, pi-gcs:, sim:)");
+}
+
+void require_finite_xyz(const Xyz& xyz, const char* name) {
+    for (double v : xyz)
+        if (!std::isfinite(v))
+            throw Error(OTF_E_INVALID_ARG, std::string(name) + " must be three finite numbers");
+}
+
+}  // namespace
+
+Stage::Stage(const std::string& uri, double timeout_s)
+    : backend_(open_backend(Uri(uri), timeout_s)) {
+    travel_ = backend_->travel();
+    last_good_ = backend_->position();
+}
+
+Stage::~Stage() { stream_stop(); }
+
+void Stage::throw_if_faulted() const {
+    std::lock_guard<std::mutex> lock(state_mutex_);
+    if (fault_ != 0)
+        throw Error(OTF_E_FAULTED, "the stage faulted earlier and holds its last good position (" +
+                                       fault_message_ + ")");
+}
+
+// Runs one exchange with the device; any failure faults the handle for good.
+template <class Call>
+auto Stage::talk(const char* what, Call&& call) {
+    std::lock_guard<std::mutex> device(device_mutex_);
+    throw_if_faulted();
+    try {
+        return call();
+    } catch (const Error& e) {
+        std::lock_guard<std::mutex> lock(state_mutex_);
+        fault_ = e.status();
+        fault_message_ = std::string(what) + ": " + e.what();
+        throw;
+    }
+}
+
+MoveResult Stage::move(const Xyz& target_um) {
+    require_finite_xyz(target_um, "target_xyz_um");
+    MoveResult result{target_um, 0};
+    for (int i = 0; i < 3; ++i) {
+        const double clamped = std::clamp(target_um[i], travel_.min_um[i], travel_.max_um[i]);
+        if (clamped != target_um[i]) result.clamped_axes |= 1 << i;
+        result.sent_um[i] = clamped;
+    }
+    talk("move", [&] {
+        std::optional<Xyz> held;
+        {
+            std::lock_guard<std::mutex> lock(state_mutex_);
+            held = sent_;
+        }
+        int axes = 0;
+        for (int i = 0; i < 3; ++i)
+            if (!held || (*held)[i] != result.sent_um[i]) axes |= 1 << i;
+        if (axes == 0) return;
+        backend_->move(result.sent_um, axes);
+        std::lock_guard<std::mutex> lock(state_mutex_);
+        sent_ = result.sent_um;
+        last_good_ = result.sent_um;
+    });
+    return result;
+}
+
+Xyz Stage::position() {
+    return talk("position", [&] {
+        const Xyz xyz = backend_->position();
+        std::lock_guard<std::mutex> lock(state_mutex_);
+        last_good_ = xyz;
+        return xyz;
+    });
+}
+
+Xyz Stage::last_good_position() const {
+    std::lock_guard<std::mutex> lock(state_mutex_);
+    return last_good_;
+}
+
+int Stage::fault() const {
+    std::lock_guard<std::mutex> lock(state_mutex_);
+    return fault_;
+}
+
+void Stage::stream_start() {
+    throw_if_faulted();
+    std::lock_guard<std::mutex> lock(state_mutex_);
+    if (streaming_) return;
+    streaming_ = true;
+    stopping_ = false;
+    stats_ = StreamStats{};
+    pending_.reset();
+    stream_ = std::thread([this] { stream_loop(); });
+}
+
+void Stage::stream_target(const Xyz& target_um) {
+    require_finite_xyz(target_um, "target_xyz_um");
+    throw_if_faulted();
+    std::lock_guard<std::mutex> lock(state_mutex_);
+    if (!streaming_)
+        throw Error(OTF_E_INVALID_ARG, "the stream is not running: call otf_stage_stream_start");
+    if (pending_) ++stats_.superseded;
+    pending_ = target_um;
+    ++stats_.targets;
+    wake_.notify_one();
+}
+
+StreamStats Stage::stream_stats() const {
+    std::lock_guard<std::mutex> lock(state_mutex_);
+    return stats_;
+}
+
+void Stage::stream_stop() {
+    {
+        std::lock_guard<std::mutex> lock(state_mutex_);
+        if (!streaming_) return;
+        stopping_ = true;
+        wake_.notify_one();
+    }
+    stream_.join();
+    std::lock_guard<std::mutex> lock(state_mutex_);
+    streaming_ = false;
+}
+
+void Stage::stream_loop() {
+    for (;;) {
+        Xyz target{};
+        {
+            std::unique_lock<std::mutex> lock(state_mutex_);
+            wake_.wait(lock, [&] { return stopping_ || pending_.has_value(); });
+            if (stopping_) return;
+            target = *pending_;
+            pending_.reset();
+        }
+        try {
+            move(target);
+        } catch (...) {
+            return;  // move() faulted the handle; stream_target now reports it
+        }
+        std::lock_guard<std::mutex> lock(state_mutex_);
+        ++stats_.moves;
+    }
+}
+
+}  // namespace otf::drivers

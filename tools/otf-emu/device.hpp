@@ -1,0 +1,30 @@
+// A protocol model the emulator speaks over its pseudo-terminal: it cuts commands out of
+// the byte stream and answers each as the real controller would (SPEC section 10).
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace otf::emu {
+
+struct DeviceConfig {
+    double travel_um = 80.0;  // travel of every axis, [0, travel_um]
+    int missing_channel = -1; // a channel whose actuator is not connected (Jena ErrorCode 25)
+};
+
+class Device {
+public:
+    virtual ~Device() = default;
+    // Removes and returns the next complete command from the front of `input`, if any.
+    virtual std::optional<std::string> take_command(std::string& input) = 0;
+    // The whole reply to one command, including any end-of-exchange byte (the NV 40/3 XON).
+    virtual std::string reply(const std::string& command) = 0;
+    // What the device sends when it stalls (the NV 40/3 sends XOFF; GCS just goes quiet).
+    virtual std::string stall_bytes() const { return ""; }
+};
+
+std::unique_ptr<Device> make_jena_nv40(const DeviceConfig& config);
+std::unique_ptr<Device> make_pi_gcs(const DeviceConfig& config);
+
+}  // namespace otf::emu
