@@ -11,8 +11,13 @@ add_library(otforce_drivers SHARED
   src/stage/sim_stage.cpp
   src/stage/jena_nv40.cpp
   src/stage/pi_gcs.cpp
+  src/haptic/haptic.cpp
+  src/haptic/sim_haptic.cpp
+  src/haptic/openhaptics.cpp
+  src/haptic/haply2diy.cpp
   src/capi/device.cpp
-  src/capi/stage.cpp)
+  src/capi/stage.cpp
+  src/capi/haptic.cpp)
 add_library(otforce::otforce_drivers ALIAS otforce_drivers)
 
 target_include_directories(otforce_drivers

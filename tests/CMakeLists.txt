@@ -30,6 +30,16 @@ endfunction()
 otf_driver_test(test_stage_sim drivers/test_stage_sim.c)
 otf_driver_test(test_stage_serial drivers/test_stage_serial.c)
 
+# A stand-in for OpenHaptics' libHD.so, so the openhaptics: backend runs its real dlopen path.
+add_library(fake_hd SHARED support/fake_hd.c)
+set_target_properties(fake_hd PROPERTIES OUTPUT_NAME HD LIBRARY_OUTPUT_DIRECTORY
+                      ${CMAKE_CURRENT_BINARY_DIR}/fake-hd)
+target_link_libraries(fake_hd PRIVATE Threads::Threads m)
+otf_driver_test(test_haptic drivers/test_haptic.c)
+target_compile_definitions(test_haptic PRIVATE FAKE_HD_PATH="$<TARGET_FILE:fake_hd>")
+target_link_libraries(test_haptic PRIVATE ${CMAKE_DL_LIBS})
+add_dependencies(test_haptic fake_hd)
+
 # The umbrella header compiles cleanly as C89, C99 and C++17.
 set(OTF_HEADER_FLAGS -Wall -Wextra -pedantic -Werror -fsyntax-only
     -I${OTF_PUBLIC_INCLUDE} -I${OTF_GENERATED_INCLUDE})

@@ -9,7 +9,8 @@ target_link_libraries(otf-calibrate PRIVATE otf_cli)
 install(TARGETS otf-calibrate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # otf-emu: the device emulator the driver tests and the throughput benchmark run against.
-add_executable(otf-emu otf-emu/main.cpp otf-emu/jena_nv40.cpp otf-emu/pi_gcs.cpp)
+add_executable(otf-emu otf-emu/main.cpp otf-emu/jena_nv40.cpp otf-emu/pi_gcs.cpp
+  otf-emu/haply2diy.cpp)
 target_link_libraries(otf-emu PRIVATE otf_cli)
 # Header-only: the termios speed table of the drivers.
 target_include_directories(otf-emu PRIVATE ${PROJECT_SOURCE_DIR}/drivers/src)

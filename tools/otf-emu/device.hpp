@@ -22,9 +22,12 @@ public:
     virtual std::string reply(const std::string& command) = 0;
     // What the device sends when it stalls (the NV 40/3 sends XOFF; GCS just goes quiet).
     virtual std::string stall_bytes() const { return ""; }
+    // Which byte of a reply --garble-after corrupts.
+    virtual std::size_t garble_index(const std::string& reply) const { return reply.size() / 2; }
 };
 
 std::unique_ptr<Device> make_jena_nv40(const DeviceConfig& config);
 std::unique_ptr<Device> make_pi_gcs(const DeviceConfig& config);
+std::unique_ptr<Device> make_haply2diy(const DeviceConfig& config);
 
 }  // namespace otf::emu

@@ -38,6 +38,7 @@ const char* const usage_text =
     "protocols:\n"
     "  jena-nv40   Piezosystem Jena NV 40/3 CLE (CR, XON after each command, ErrorCode,<n>)\n"
     "  pi-gcs      Physik Instrumente GCS, axes 1 2 3 (LF, ERR?)\n"
+    "  haply2diy   Haply 2DIY (hAPI binary frames; the joints yield to the torques sent)\n"
     "\n"
     "options:\n"
     "  --link PATH            the symlink to create (replaced if it is a symlink already)\n"
@@ -149,8 +150,11 @@ int serve(const std::string& protocol, const Args& args) {
     } else if (protocol == "pi-gcs") {
         device = otf::emu::make_pi_gcs(config);
         baud = 115200;
+    } else if (protocol == "haply2diy") {
+        device = otf::emu::make_haply2diy(config);
+        baud = 115200;
     } else {
-        throw UsageError("unknown protocol '" + protocol + "' (jena-nv40, pi-gcs)");
+        throw UsageError("unknown protocol '" + protocol + "' (jena-nv40, pi-gcs, haply2diy)");
     }
     baud = static_cast<int>(args.number("baud", baud));
     try {
@@ -209,7 +213,7 @@ int serve(const std::string& protocol, const Args& args) {
             if (terminal.baud_mismatch())
                 for (char& c : reply) c = static_cast<char>(c ^ 0xA5);
             if (faults.garble_after && commands > *faults.garble_after && !reply.empty())
-                reply[reply.size() / 2] = static_cast<char>(reply[reply.size() / 2] ^ 0x80);
+                reply[device->garble_index(reply)] = static_cast<char>(reply[device->garble_index(reply)] ^ 0x80);
             if (faults.drop_after && commands > *faults.drop_after && !reply.empty()) reply.pop_back();
             sleep_s(reply.size() * byte_s);
             terminal.write_all(reply);

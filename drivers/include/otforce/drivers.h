@@ -6,6 +6,7 @@
 #define OTFORCE_DRIVERS_H
 
 #include "otforce/device.h"
+#include "otforce/haptic.h"
 #include "otforce/stage.h"
 
 #endif /* OTFORCE_DRIVERS_H */
