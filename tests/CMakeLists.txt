@@ -120,3 +120,40 @@ otf_tool_test(calibrate_hot_water 3 "0 to 100 C" ${CALIBRATE} viscosity --temper
 otf_tool_test(calibrate_nan 3 "must be finite" ${CALIBRATE} viscosity --temperature-c nan)
 otf_tool_test(calibrate_negative_radius 3 "radius_um is -1" ${CALIBRATE} limits --radius-um -1)
 otf_tool_test(calibrate_bad_pixel 3 "pixel_size_um is 0" ${CALIBRATE} limits --pixel-size-um 0)
+
+# otf-stage and otf-haptic, on the sim: devices and against otf-emu.
+set(STAGE $<TARGET_FILE:otf-stage>)
+set(HAPTIC $<TARGET_FILE:otf-haptic>)
+set(WITH_EMU sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/with_emu.sh $<TARGET_FILE:otf-emu>)
+otf_tool_test(stage_info 0 "\"travel_max_x_um\": 80, .*\"position_z_um\": 40" ${STAGE} sim: info --json)
+otf_tool_test(stage_move_clamped 0 "\"sent_z_um\": 80, \"clamped_axes\": 4.*|clamped axes: z"
+              ${STAGE} sim: move 10 20 200 --json)
+otf_tool_test(stage_ramp 0 "\"ramps\": \[\{\"velocity_um_s\": 50, \"achieved_um_s\": 4[5-9]"
+              ${STAGE} "sim:?slew_um_s=1000" ramp --axis y --velocities 50,100 --distance 4 --json)
+otf_tool_test(stage_ramp_out_of_travel 3 "leaves the travel"
+              ${STAGE} sim: ramp --axis x --velocities 10 --distance 50)
+otf_tool_test(stage_ramp_no_axis 2 "ramp needs --axis" ${STAGE} sim: ramp --velocities 1 --distance 1)
+otf_tool_test(stage_bad_scheme 3 "unknown stage scheme 'bogus:'" ${STAGE} bogus: info)
+otf_tool_test(stage_move_count 2 "move takes 3 numbers" ${STAGE} sim: move 1 2)
+otf_tool_test(stage_move_word 2 "takes a number, not 'x'" ${STAGE} sim: move 1 2 x)
+otf_tool_test(stage_help 0 "^usage: otf-stage" ${STAGE} --help)
+otf_tool_test(stage_version 0 "^otf-stage \\(otforce\\) ${PROJECT_VERSION}$" ${STAGE} --version)
+otf_tool_test(stage_jena_move 0 "\"sent_x_um\": 12.5, \"sent_y_um\": 30, \"sent_z_um\": 0\\.5"
+              ${WITH_EMU} jena-nv40 - ${STAGE} jena-nv40://@LINK@ move 12.5 30 0.5 --json)
+otf_tool_test(stage_pi_info 0 "\"travel_max_z_um\": 100"
+              ${WITH_EMU} pi-gcs "--travel-um 100" ${STAGE} pi-gcs://@LINK@ info --json)
+otf_tool_test(stage_jena_unplugged 1 "disconnected"
+              ${WITH_EMU} jena-nv40 "--disconnect-after 17" ${STAGE} jena-nv40://@LINK@ ramp --axis x --velocities 100 --distance 5)
+otf_tool_test(stage_jena_timeout 1 "no reply within 0.1"
+              ${WITH_EMU} jena-nv40 "--latency-ms 300" ${STAGE} jena-nv40://@LINK@ read --timeout-s 0.1)
+otf_tool_test(haptic_info 0 "\"max_force_N\": 3.2999999999999998, \"damping_N_s_per_mm\": 0.005"
+              ${HAPTIC} sim: info --json)
+otf_tool_test(haptic_force 0 "\"sent_x_N\": 1.6.*\"sent_y_N\": -1.2"
+              ${HAPTIC} "sim:?max_force_N=2" force 4 -3 0 --for-s 0.05 --json)
+otf_tool_test(haptic_read_haply 0 "\"position_x_mm\": -?[0-9.e-]+, \"position_y_mm\": [0-9]"
+              ${WITH_EMU} haply2diy - ${HAPTIC} haply2diy://@LINK@ read --json)
+otf_tool_test(haptic_force_haply_unplugged 1 "disconnected"
+              ${WITH_EMU} haply2diy "--disconnect-after 30" ${HAPTIC} haply2diy://@LINK@ force 0.5 0 0 --for-s 1)
+otf_tool_test(haptic_no_for 2 "force needs --for-s" ${HAPTIC} sim: force 1 0 0)
+otf_tool_test(haptic_bad_scheme 3 "unknown haptic scheme" ${HAPTIC} phantom: info)
+otf_tool_test(haptic_help 0 "^usage: otf-haptic" ${HAPTIC} --help)

@@ -15,3 +15,12 @@ target_link_libraries(otf-emu PRIVATE otf_cli)
 # Header-only: the termios speed table of the drivers.
 target_include_directories(otf-emu PRIVATE ${PROJECT_SOURCE_DIR}/drivers/src)
 install(TARGETS otf-emu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The device tools: the shared command-line shape, then otf-stage and otf-haptic.
+add_library(otf_device_cli STATIC cli/device_cli.cpp)
+target_link_libraries(otf_device_cli PUBLIC otf_cli otforce::otforce_drivers)
+add_executable(otf-stage otf-stage/main.cpp)
+target_link_libraries(otf-stage PRIVATE otf_device_cli)
+add_executable(otf-haptic otf-haptic/main.cpp)
+target_link_libraries(otf-haptic PRIVATE otf_device_cli)
+install(TARGETS otf-stage otf-haptic RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -73,8 +73,11 @@ void print_report(const std::vector<Row>& rows, bool json) {
 }
 
 void check(int status) {
+    if (status != OTF_OK) check(status, otf_last_error());
+}
+
+void check(int status, const std::string& message) {
     if (status == OTF_OK) return;
-    const std::string message = otf_last_error();
     if (status == OTF_E_INVALID_ARG || status == OTF_E_DOMAIN) throw InputError(message);
     throw std::runtime_error(message + " (" + otf_strerror(status) + ")");
 }

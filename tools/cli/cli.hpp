@@ -54,6 +54,8 @@ void print_report(const std::vector<Row>& rows, bool json);
 
 // Throws the right error when a libotforce call did not return OTF_OK.
 void check(int status);
+// The same for a library with its own thread message (libotforce_drivers).
+void check(int status, const std::string& message);
 
 // Runs a tool's body and turns its exceptions into a message on stderr and an exit code.
 template <class Body>
