@@ -157,3 +157,6 @@ otf_tool_test(haptic_force_haply_unplugged 1 "disconnected"
 otf_tool_test(haptic_no_for 2 "force needs --for-s" ${HAPTIC} sim: force 1 0 0)
 otf_tool_test(haptic_bad_scheme 3 "unknown haptic scheme" ${HAPTIC} phantom: info)
 otf_tool_test(haptic_help 0 "^usage: otf-haptic" ${HAPTIC} --help)
+# The drivers benchmark runs end to end (its figures are for reading, not asserting).
+otf_tool_test(bench_drivers 0 "\"mode\": \"stream thread [^}]*\"targets_superseded\": [0-9]+"
+              $<TARGET_FILE:otf-bench-drivers> $<TARGET_FILE:otf-emu> --seconds 0.2)

@@ -87,6 +87,26 @@ START_TEST(options_follow_the_struct_rules) {
     OTF_ASSERT_FAILS(otf_stage_open(&stage, "sim:", &opts), OTF_E_STRUCT_SIZE, "struct_size");
     OTF_ASSERT_FAILS(otf_stage_options_init(NULL, sizeof opts), OTF_E_NULL, "opts");
     ck_assert_ptr_null(stage);
+    {
+        /* An older header's struct (struct_size only) gets the defaults; a newer one is
+         * accepted only with its unknown tail zero. */
+        struct {
+            otf_stage_options known;
+            double future;
+        } newer;
+        memset(&newer, 0, sizeof newer);
+        newer.known.struct_size = sizeof(uint32_t);
+        OTF_ASSERT_OK(otf_stage_open(&stage, "sim:", &newer.known));
+        otf_stage_free(stage);
+        OTF_ASSERT_OK(otf_stage_options_init(&newer.known, sizeof newer));
+        ck_assert_uint_eq(newer.known.struct_size, sizeof newer);
+        ck_assert_double_eq(newer.future, 0);
+        OTF_ASSERT_OK(otf_stage_open(&stage, "sim:", &newer.known));
+        otf_stage_free(stage);
+        newer.future = 1;
+        OTF_ASSERT_FAILS(otf_stage_open(&stage, "sim:", &newer.known), OTF_E_STRUCT_SIZE,
+                         "non-zero fields");
+    }
 }
 END_TEST
 
