@@ -93,6 +93,7 @@ START_TEST(open_faults) {
     open_fails("jena-nv40", "", slow, OTF_E_TIMEOUT, "no reply within");
     open_fails("pi-gcs", "", slow, OTF_E_TIMEOUT, "no reply within");
     open_fails("jena-nv40", "", no_actuator, OTF_E_DEVICE, "ErrorCode,25 (actuator not connected)");
+    open_fails("pi-gcs", "", no_actuator, OTF_E_DEVICE, "GCS error 15 (invalid axis identifier)");
     open_fails("jena-nv40", "", stall, OTF_E_STALLED, "XOFF");
     open_fails("jena-nv40", "", garble, OTF_E_PROTOCOL, "'setk,0,1'");
     open_fails("pi-gcs", "", garble, OTF_E_PROTOCOL, "garbled reply");

@@ -28,6 +28,9 @@ class PiGcs : public Device {
 public:
     explicit PiGcs(const DeviceConfig& config) : travel_um_(config.travel_um) {
         for (const char* name : {"1", "2", "3"}) axes_[name].target_um = travel_um_ / 2;
+        // A controller with an axis missing knows only the others (GCS error 15 for it).
+        if (config.missing_channel >= 0 && config.missing_channel < 3)
+            axes_.erase(std::to_string(config.missing_channel + 1));
     }
 
     std::optional<std::string> take_command(std::string& input) override {
