@@ -1,6 +1,13 @@
 # libotforce_drivers: the device drivers (stage, haptic) as their own shared library, with
 # the conventions of libotforce (otforce/common.h) and its own version script.
 pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
+# OpenCV's component packages (tools/setup) ship no CMake config, so find them directly.
+find_path(OTF_OPENCV_INCLUDE opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+set(OTF_OPENCV_LIBRARIES)
+foreach(module core imgproc imgcodecs videoio)
+  find_library(OTF_OPENCV_${module} opencv_${module} REQUIRED)
+  list(APPEND OTF_OPENCV_LIBRARIES ${OTF_OPENCV_${module}})
+endforeach()
 
 add_library(otforce_drivers SHARED
   ${PROJECT_SOURCE_DIR}/libotforce/src/core/error.cpp
@@ -15,9 +22,13 @@ add_library(otforce_drivers SHARED
   src/haptic/sim_haptic.cpp
   src/haptic/openhaptics.cpp
   src/haptic/haply2diy.cpp
+  src/camera/camera.cpp
+  src/camera/file_camera.cpp
+  src/camera/opencv_camera.cpp
   src/capi/device.cpp
   src/capi/stage.cpp
-  src/capi/haptic.cpp)
+  src/capi/haptic.cpp
+  src/capi/camera.cpp)
 add_library(otforce::otforce_drivers ALIAS otforce_drivers)
 
 target_include_directories(otforce_drivers
@@ -25,11 +36,13 @@ target_include_directories(otforce_drivers
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE src ${PROJECT_SOURCE_DIR}/libotforce/src)
+target_include_directories(otforce_drivers SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
 target_compile_definitions(otforce_drivers PRIVATE OTF_BUILDING)
 find_package(Threads REQUIRED)
 # otforce is PUBLIC: the headers include otforce/common.h and otf_strerror names the codes.
 target_link_libraries(otforce_drivers PUBLIC otforce::otforce
-                      PRIVATE PkgConfig::SERIALPORT Threads::Threads ${CMAKE_DL_LIBS})
+                      PRIVATE PkgConfig::SERIALPORT ${OTF_OPENCV_LIBRARIES} Threads::Threads
+                              ${CMAKE_DL_LIBS})
 
 set(OTF_DRIVERS_VERSION_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/otforce_drivers.map)
 target_link_options(otforce_drivers PRIVATE

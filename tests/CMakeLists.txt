@@ -36,6 +36,7 @@ set_target_properties(fake_hd PROPERTIES OUTPUT_NAME HD LIBRARY_OUTPUT_DIRECTORY
                       ${CMAKE_CURRENT_BINARY_DIR}/fake-hd)
 target_link_libraries(fake_hd PRIVATE Threads::Threads m)
 otf_driver_test(test_haptic drivers/test_haptic.c)
+otf_driver_test(test_camera drivers/test_camera.c)
 target_compile_definitions(test_haptic PRIVATE FAKE_HD_PATH="$<TARGET_FILE:fake_hd>")
 target_link_libraries(test_haptic PRIVATE ${CMAKE_DL_LIBS})
 add_dependencies(test_haptic fake_hd)

@@ -10,7 +10,7 @@ static const int all_statuses[] = {OTF_OK,          OTF_E_NULL,     OTF_E_INVALI
                                    OTF_E_NO_MEMORY, OTF_E_INTERNAL,
                                    OTF_E_TIMEOUT,   OTF_E_PROTOCOL, OTF_E_DEVICE,
                                    OTF_E_DISCONNECTED, OTF_E_STALLED, OTF_E_FAULTED,
-                                   OTF_E_IO};
+                                   OTF_E_IO,        OTF_E_END_OF_STREAM};
 #define N_STATUSES ((int)(sizeof all_statuses / sizeof all_statuses[0]))
 
 START_TEST(every_status_has_its_own_name) {
@@ -44,6 +44,7 @@ START_TEST(status_values_are_pinned) {
     ck_assert_int_eq(OTF_E_STALLED, -12);
     ck_assert_int_eq(OTF_E_FAULTED, -13);
     ck_assert_int_eq(OTF_E_IO, -14);
+    ck_assert_int_eq(OTF_E_END_OF_STREAM, -15);
 }
 END_TEST
 

@@ -5,6 +5,7 @@
 #ifndef OTFORCE_DRIVERS_H
 #define OTFORCE_DRIVERS_H
 
+#include "otforce/camera.h"
 #include "otforce/device.h"
 #include "otforce/haptic.h"
 #include "otforce/stage.h"

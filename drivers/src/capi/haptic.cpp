@@ -1,9 +1,6 @@
 // C entry points of otforce/haptic.h.
-#include <array>
-
 #include "capi/guard.hpp"
-#include "capi/xyz.hpp"
-#include "core/options.hpp"
+#include "capi/device_args.hpp"
 #include "haptic/haptic.hpp"
 #include "otforce/haptic.h"
 
@@ -17,15 +14,7 @@ namespace {
 
 constexpr const char* options_name = "otf_haptic_options";
 
-const std::array<otf::FieldSpan, 2> fields = {OTF_FIELD(otf_haptic_options, struct_size),
-                                               OTF_FIELD(otf_haptic_options, timeout_s)};
-
-otf_haptic_options defaults() {
-    otf_haptic_options o{};
-    o.struct_size = sizeof o;
-    o.timeout_s = 0.5;
-    return o;
-}
+constexpr double default_timeout_s = 0.5;
 
 const otf::HandleError* error_of(const otf_haptic* handle) {
     return handle != nullptr ? &handle->error : nullptr;
@@ -37,8 +26,7 @@ extern "C" {
 
 OTF_API int otf_haptic_options_init(otf_haptic_options* opts, uint32_t struct_size) {
     return otf::capi::guard(__func__, nullptr, [&] {
-        otf::write_options(options_name, otf::capi::require("opts", opts), struct_size,
-                           defaults(), fields);
+        otf::drivers::init_timeout_options(options_name, opts, struct_size, default_timeout_s);
     });
 }
 
@@ -46,10 +34,7 @@ OTF_API int otf_haptic_open(otf_haptic** out, const char* uri, const otf_haptic_
     return otf::capi::guard(__func__, nullptr, [&] {
         otf::capi::require("out", out);
         otf::capi::require("uri", uri);
-        const otf_haptic_options options =
-            otf::read_options(options_name, opts, defaults(), fields);
-        otf::drivers::require_timeout(options.timeout_s);
-        *out = new otf_haptic(uri, options.timeout_s);
+        *out = new otf_haptic(uri, otf::drivers::read_timeout(options_name, opts, default_timeout_s));
     });
 }
 

@@ -89,7 +89,8 @@ typedef enum otf_status {
     OTF_E_DISCONNECTED = -11, /* the device went away (EIO: unplugged or powered off) */
     OTF_E_STALLED = -12,      /* the device held the link (XOFF) past the timeout */
     OTF_E_FAULTED = -13,      /* the handle faulted earlier and refuses further commands */
-    OTF_E_IO = -14            /* a device could not be opened or configured */
+    OTF_E_IO = -14,           /* a device could not be opened or configured */
+    OTF_E_END_OF_STREAM = -15 /* a recorded source (files, a video) has no more frames */
 } otf_status;
 
 /* A static, human-readable name for a status code; never NULL. */

@@ -21,6 +21,7 @@ OTF_API const char* otf_strerror(int status) {
         case OTF_E_STALLED: return "the device stalled the link";
         case OTF_E_FAULTED: return "the handle faulted earlier; reopen the device";
         case OTF_E_IO: return "the device could not be opened or configured";
+        case OTF_E_END_OF_STREAM: return "the source has no more frames";
     }
     return "unknown otforce status code";
 }

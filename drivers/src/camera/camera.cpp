@@ -1,0 +1,66 @@
+#include "camera/camera.hpp"
+
+#include <cstring>
+
+#include "core/error.hpp"
+#include "uri/uri.hpp"
+
+namespace otf::drivers {
+
+namespace {
+
+std::unique_ptr<CameraBackend> open_backend(const Uri& uri, double timeout_s) {
+    if (uri.scheme() == "file") return open_file_camera(uri);
+    if (uri.scheme() == "opencv") return open_opencv_camera(uri, timeout_s);
+    if (uri.scheme() == "sim")
+        throw Error(OTF_E_INVALID_ARG, "device URI '" + uri.text() +
+                                           "': the sim: camera needs the vision renderer, which "
+                                           "this build does not have yet");
+    throw Error(OTF_E_INVALID_ARG, "device URI '" + uri.text() + "': unknown camera scheme '" +
+                                       uri.scheme() + ":' (known: file:, opencv:)");
+}
+
+}  // namespace
+
+Camera::Camera(const std::string& uri, double timeout_s)
+    : backend_(open_backend(Uri(uri), timeout_s)) {
+    first_ = backend_->next();
+    width_ = first_->grey.cols;
+    height_ = first_->grey.rows;
+}
+
+double Camera::grab(std::uint8_t* out) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (fault_ != 0)
+        throw Error(OTF_E_FAULTED, "the camera faulted earlier (" + fault_message_ + ")");
+    Frame frame;
+    if (first_) {
+        frame = std::move(*first_);
+        first_.reset();
+    } else {
+        try {
+            frame = backend_->next();
+            if (frame.grey.cols != width_ || frame.grey.rows != height_)
+                throw Error(OTF_E_INVALID_ARG,
+                            "a frame of " + std::to_string(frame.grey.cols) + "x" +
+                                std::to_string(frame.grey.rows) + " px follows frames of " +
+                                std::to_string(width_) + "x" + std::to_string(height_) + " px");
+        } catch (const Error& e) {
+            if (e.status() != OTF_E_END_OF_STREAM) {
+                fault_ = e.status();
+                fault_message_ = e.what();
+            }
+            throw;
+        }
+    }
+    for (int row = 0; row < height_; ++row)
+        std::memcpy(out + static_cast<std::size_t>(row) * width_, frame.grey.ptr(row), width_);
+    return frame.time_s;
+}
+
+int Camera::fault() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return fault_;
+}
+
+}  // namespace otf::drivers

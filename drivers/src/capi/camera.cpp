@@ -1,0 +1,81 @@
+// C entry points of otforce/camera.h.
+#include "camera/camera.hpp"
+#include "capi/guard.hpp"
+#include "capi/device_args.hpp"
+#include "otforce/camera.h"
+
+struct otf_camera {
+    otf_camera(const char* uri, double timeout_s) : camera(uri, timeout_s) {}
+    otf::drivers::Camera camera;
+    otf::HandleError error;
+};
+
+namespace {
+
+constexpr const char* options_name = "otf_camera_options";
+
+constexpr double default_timeout_s = 2.0;
+
+const otf::HandleError* error_of(const otf_camera* handle) {
+    return handle != nullptr ? &handle->error : nullptr;
+}
+
+}  // namespace
+
+extern "C" {
+
+OTF_API int otf_camera_options_init(otf_camera_options* opts, uint32_t struct_size) {
+    return otf::capi::guard(__func__, nullptr, [&] {
+        otf::drivers::init_timeout_options(options_name, opts, struct_size, default_timeout_s);
+    });
+}
+
+OTF_API int otf_camera_open(otf_camera** out, const char* uri, const otf_camera_options* opts) {
+    return otf::capi::guard(__func__, nullptr, [&] {
+        otf::capi::require("out", out);
+        otf::capi::require("uri", uri);
+        *out = new otf_camera(uri, otf::drivers::read_timeout(options_name, opts, default_timeout_s));
+    });
+}
+
+OTF_API void otf_camera_free(otf_camera* camera) { delete camera; }
+
+OTF_API int otf_camera_frame_size(int32_t* out_width, int32_t* out_height,
+                                  const otf_camera* camera) {
+    return otf::capi::guard(__func__, error_of(camera), [&] {
+        otf::capi::require("camera", camera);
+        otf::capi::require("out_width", out_width);
+        otf::capi::require("out_height", out_height);
+        *out_width = camera->camera.width();
+        *out_height = camera->camera.height();
+    });
+}
+
+OTF_API int otf_camera_grab(uint8_t* out_pixels, size_t out_capacity, double* out_time_s,
+                            otf_camera* camera) {
+    return otf::capi::guard(__func__, error_of(camera), [&] {
+        otf::capi::require("camera", camera);
+        otf::capi::require("out_pixels", out_pixels);
+        const size_t needed = static_cast<size_t>(camera->camera.width()) *
+                              static_cast<size_t>(camera->camera.height());
+        if (out_capacity < needed)
+            throw otf::Error(OTF_E_CAPACITY, "out_capacity is " + std::to_string(out_capacity) +
+                                                 " bytes; a frame needs " + std::to_string(needed));
+        const double time_s = camera->camera.grab(out_pixels);
+        if (out_time_s != nullptr) *out_time_s = time_s;
+    });
+}
+
+OTF_API int otf_camera_fault(int32_t* out_status, const otf_camera* camera) {
+    return otf::capi::guard(__func__, error_of(camera), [&] {
+        otf::capi::require("out_status", out_status);
+        *out_status = otf::capi::require("camera", camera)->camera.fault();
+    });
+}
+
+OTF_API int otf_camera_last_error_copy(char* buf, size_t buf_len, const otf_camera* camera) {
+    if (camera == nullptr) return OTF_E_NULL;
+    return camera->error.copy_to(buf, buf_len);
+}
+
+}  // extern "C"

@@ -1,0 +1,186 @@
+/* The camera API on images the test writes: file: (one image, a glob, loop, 8- and 16-bit
+ * grey and colour) and opencv: (VideoCapture on an image sequence), the end of a
+ * recording, a size change mid-sequence, and every bad-input path. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#define OTF_TEST_LAST_ERROR otf_drivers_last_error
+#include "otf_test.h"
+#include "otforce/drivers.h"
+
+static char dir[64];
+
+/* A 4 x 3 grey PGM whose pixel (x, y) is base + 10 y + x. */
+static void write_pgm(const char *name, int base, int width) {
+    char path[128];
+    FILE *f;
+    int x, y;
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    f = fopen(path, "wb");
+    fprintf(f, "P5\n%d 3\n255\n", width);
+    for (y = 0; y < 3; ++y)
+        for (x = 0; x < width; ++x) fputc(base + 10 * y + x, f);
+    fclose(f);
+}
+
+static void setup(void) {
+    snprintf(dir, sizeof dir, "/tmp/otf-camera-XXXXXX");
+    ck_assert_ptr_nonnull(mkdtemp(dir));
+    write_pgm("frame_000.pgm", 0, 4);
+    write_pgm("frame_001.pgm", 100, 4);
+    write_pgm("frame_002.pgm", 200, 4);
+}
+
+static void teardown(void) {
+    char command[128];
+    snprintf(command, sizeof command, "rm -rf %s", dir);
+    ck_assert_int_eq(system(command), 0);
+}
+
+static otf_camera *open_ok(const char *uri_format) {
+    char uri[256];
+    otf_camera *camera = NULL;
+    snprintf(uri, sizeof uri, uri_format, dir);
+    OTF_ASSERT_OK(otf_camera_open(&camera, uri, NULL));
+    return camera;
+}
+
+/* Reads the three frames of the sequence in order, then the end. fps 0: the source's own
+ * rate, unknown here, so only evenly spaced times are asked for. */
+static void reads_the_sequence(otf_camera *camera, double fps) {
+    uint8_t pixels[12];
+    double t = -1, t1 = 0;
+    int32_t width = 0, height = 0, fault = -1, i;
+    OTF_ASSERT_OK(otf_camera_frame_size(&width, &height, camera));
+    ck_assert_int_eq(width, 4);
+    ck_assert_int_eq(height, 3);
+    for (i = 0; i < 3; ++i) {
+        OTF_ASSERT_OK(otf_camera_grab(pixels, sizeof pixels, &t, camera));
+        ck_assert_int_eq(pixels[0], 100 * i);
+        ck_assert_int_eq(pixels[5], 100 * i + 11); /* row 1, column 1: row-major */
+        if (i == 1) t1 = t;
+        if (fps > 0) ck_assert_double_eq_tol(t, i / fps, 1e-9);
+        else ck_assert_double_eq_tol(t, i * t1, 1e-9);
+    }
+    ck_assert(t1 > 0);
+    OTF_ASSERT_FAILS(otf_camera_grab(pixels, sizeof pixels, &t, camera), OTF_E_END_OF_STREAM,
+                     "no more frames");
+    OTF_ASSERT_OK(otf_camera_fault(&fault, camera));
+    ck_assert_int_eq(fault, OTF_OK); /* the end of a recording is not a fault */
+}
+
+START_TEST(file_glob_in_name_order) {
+    otf_camera *camera = open_ok("file://%s/frame_*.pgm?fps=10");
+    reads_the_sequence(camera, 10);
+    otf_camera_free(camera);
+    otf_camera_free(NULL);
+}
+END_TEST
+
+START_TEST(opencv_reads_an_image_sequence) {
+    otf_camera *camera = open_ok("opencv://%s/frame_%%2503d.pgm");
+    reads_the_sequence(camera, 0);
+    otf_camera_free(camera);
+}
+END_TEST
+
+START_TEST(file_loops_and_converts) {
+    uint8_t pixels[12];
+    double t;
+    otf_camera *camera = open_ok("file://%s/frame_00[12].pgm?loop=1&fps=2");
+    char path[128];
+    FILE *f;
+    int i;
+    for (i = 0; i < 5; ++i) {
+        OTF_ASSERT_OK(otf_camera_grab(pixels, sizeof pixels, &t, camera));
+        ck_assert_int_eq(pixels[0], i % 2 ? 200 : 100);
+        ck_assert_double_eq_tol(t, i / 2.0, 1e-9);
+    }
+    otf_camera_free(camera);
+    /* 16 bits are scaled to 8; colour becomes grey with BGR weights (red: 0.299). */
+    snprintf(path, sizeof path, "%s/deep.pgm", dir);
+    f = fopen(path, "wb");
+    fprintf(f, "P5\n1 1\n65535\n");
+    fputc(0x80, f);
+    fputc(0x00, f);
+    fclose(f);
+    camera = open_ok("file://%s/deep.pgm");
+    OTF_ASSERT_OK(otf_camera_grab(pixels, sizeof pixels, NULL, camera));
+    ck_assert_int_eq(pixels[0], 128);
+    otf_camera_free(camera);
+    snprintf(path, sizeof path, "%s/red.ppm", dir);
+    f = fopen(path, "wb");
+    fprintf(f, "P6\n1 1\n255\n");
+    fputc(255, f);
+    fputc(0, f);
+    fputc(0, f);
+    fclose(f);
+    camera = open_ok("file://%s/red.ppm");
+    OTF_ASSERT_OK(otf_camera_grab(pixels, sizeof pixels, NULL, camera));
+    ck_assert_int_eq(pixels[0], 76);
+    otf_camera_free(camera);
+}
+END_TEST
+
+START_TEST(a_size_change_faults_the_camera) {
+    uint8_t pixels[64];
+    int32_t fault = 0;
+    otf_camera *camera;
+    write_pgm("frame_003.pgm", 50, 5);
+    camera = open_ok("file://%s/frame_*.pgm");
+    OTF_ASSERT_OK(otf_camera_grab(pixels, sizeof pixels, NULL, camera));
+    OTF_ASSERT_OK(otf_camera_grab(pixels, sizeof pixels, NULL, camera));
+    OTF_ASSERT_OK(otf_camera_grab(pixels, sizeof pixels, NULL, camera));
+    OTF_ASSERT_FAILS(otf_camera_grab(pixels, sizeof pixels, NULL, camera), OTF_E_INVALID_ARG,
+                     "5x3 px follows frames of 4x3 px");
+    OTF_ASSERT_FAILS(otf_camera_grab(pixels, sizeof pixels, NULL, camera), OTF_E_FAULTED,
+                     "5x3");
+    OTF_ASSERT_OK(otf_camera_fault(&fault, camera));
+    ck_assert_int_eq(fault, OTF_E_INVALID_ARG);
+    otf_camera_free(camera);
+}
+END_TEST
+
+START_TEST(bad_input_is_refused) {
+    otf_camera *camera = NULL;
+    uint8_t pixels[12];
+    char uri[256];
+    OTF_ASSERT_FAILS(otf_camera_open(&camera, "webcam:0", NULL), OTF_E_INVALID_ARG,
+                     "unknown camera scheme 'webcam:'");
+    OTF_ASSERT_FAILS(otf_camera_open(&camera, "sim:", NULL), OTF_E_INVALID_ARG, "vision renderer");
+    OTF_ASSERT_FAILS(otf_camera_open(&camera, "file:///nonexistent/*.png", NULL), OTF_E_IO,
+                     "no file matches");
+    OTF_ASSERT_FAILS(otf_camera_open(&camera, "file:relative.png", NULL), OTF_E_INVALID_ARG,
+                     "absolute");
+    OTF_ASSERT_FAILS(otf_camera_open(&camera, "opencv:", NULL), OTF_E_INVALID_ARG, "camera index");
+    OTF_ASSERT_FAILS(otf_camera_open(&camera, "opencv:///nonexistent/movie.avi", NULL), OTF_E_IO,
+                     "cannot open");
+    snprintf(uri, sizeof uri, "file://%s/frame_000.pgm?fps=0", dir);
+    OTF_ASSERT_FAILS(otf_camera_open(&camera, uri, NULL), OTF_E_INVALID_ARG, "fps");
+    snprintf(uri, sizeof uri, "file://%s/frame_000.pgm?loop=2", dir);
+    OTF_ASSERT_FAILS(otf_camera_open(&camera, uri, NULL), OTF_E_INVALID_ARG, "loop");
+    snprintf(uri, sizeof uri, "file://%s/frame_000.pgm?exposure=3", dir);
+    OTF_ASSERT_FAILS(otf_camera_open(&camera, uri, NULL), OTF_E_INVALID_ARG, "unknown key 'exposure'");
+    ck_assert_ptr_null(camera);
+    camera = open_ok("file://%s/frame_000.pgm");
+    OTF_ASSERT_FAILS(otf_camera_grab(pixels, 11, NULL, camera), OTF_E_CAPACITY, "needs 12");
+    OTF_ASSERT_FAILS(otf_camera_grab(NULL, 12, NULL, camera), OTF_E_NULL, "out_pixels");
+    OTF_ASSERT_OK(otf_camera_grab(pixels, 12, NULL, camera));
+    otf_camera_free(camera);
+}
+END_TEST
+
+int main(void) {
+    Suite *suite = suite_create("camera");
+    TCase *tc = tcase_create("camera");
+    tcase_add_checked_fixture(tc, setup, teardown);
+    tcase_set_timeout(tc, 20);
+    tcase_add_test(tc, file_glob_in_name_order);
+    tcase_add_test(tc, opencv_reads_an_image_sequence);
+    tcase_add_test(tc, file_loops_and_converts);
+    tcase_add_test(tc, a_size_change_faults_the_camera);
+    tcase_add_test(tc, bad_input_is_refused);
+    suite_add_tcase(suite, tc);
+    return otf_test_run(suite);
+}
