@@ -20,6 +20,23 @@ static void sleep_s(double s) {
 
 static double norm(const double *v) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 
+/* Waits, at most 2 s, until the stand-in's force is within 1e-12 of `expected` (the servo
+ * thread applies a force on its next tick; a loaded machine may delay it). */
+static void force_becomes(void (*read_force)(double *), const double *expected) {
+    double f[3], d[3];
+    int i;
+    for (i = 0; i < 200; ++i) {
+        read_force(f);
+        d[0] = f[0] - expected[0];
+        d[1] = f[1] - expected[1];
+        d[2] = f[2] - expected[2];
+        if (norm(d) < 1e-12) return;
+        sleep_s(0.01);
+    }
+    ck_abort_msg("the force is (%g, %g, %g), not (%g, %g, %g)", f[0], f[1], f[2], expected[0],
+                 expected[1], expected[2]);
+}
+
 START_TEST(sim_scripts_limits_and_saturation) {
     otf_haptic *h = NULL;
     double p[3], v[3], sent[3], max_N, damping, stiffness;
@@ -163,14 +180,10 @@ START_TEST(openhaptics_reads_and_forces_through_libhd) {
     ck_assert(fabs(v[0]) <= 10);
     ck_assert_int_eq(buttons, 2);
     OTF_ASSERT_OK(otf_haptic_set_force(NULL, 0, h, force));
-    sleep_s(0.02);
-    hd.force(f);
-    ck_assert_double_eq(f[0], 0.5);
-    ck_assert_double_eq(f[1], -0.25);
-    ck_assert_double_eq(f[2], 1.0);
+    force_becomes(hd.force, force);
     otf_haptic_free(h);
     hd.force(f);
-    ck_assert_double_eq(norm(f), 0); /* closing leaves no force */
+    ck_assert_double_eq(norm(f), 0); /* closing leaves no force (it waits for the servo) */
     snprintf(uri, sizeof uri, "openhaptics:Right%%20Arm?lib=%s", FAKE_HD_PATH);
     OTF_ASSERT_FAILS(otf_haptic_open(&other, uri, NULL), OTF_E_IO, "hdInitDevice('Right Arm')");
     OTF_ASSERT_FAILS(otf_haptic_open(&other, "openhaptics:?lib=/nonexistent/libHD.so", NULL),
@@ -182,18 +195,19 @@ END_TEST
 START_TEST(openhaptics_faults_zero_the_force) {
     otf_haptic *h = open_openhaptics("");
     fake_hd hd = fake_hd_open();
-    double p[3], v[3], f[3];
-    const double force[3] = {1, 1, 1};
+    double p[3], v[3];
+    const double force[3] = {1, 1, 1}, zero[3] = {0, 0, 0};
     int32_t buttons, fault;
+    int i;
     /* An HD error in the servo loop. */
     OTF_ASSERT_OK(otf_haptic_set_force(NULL, 0, h, force));
-    sleep_s(0.02);
+    force_becomes(hd.force, force);
     hd.inject_error(0x0201);
-    sleep_s(0.02);
-    OTF_ASSERT_FAILS(otf_haptic_read(p, v, 1, &buttons, h), OTF_E_DEVICE, "HD error 0x0201");
-    sleep_s(0.02);
-    hd.force(f);
-    ck_assert_double_eq(norm(f), 0);
+    for (i = 0; i < 200 && otf_haptic_read(p, v, 1, &buttons, h) == OTF_OK; ++i) sleep_s(0.01);
+    ck_assert_int_eq(otf_haptic_fault(&fault, h), OTF_OK);
+    ck_assert_int_eq(fault, OTF_E_DEVICE);
+    ck_assert_ptr_nonnull(strstr(otf_drivers_last_error(), "HD error 0x0201"));
+    force_becomes(hd.force, zero);
     OTF_ASSERT_FAILS(otf_haptic_set_force(NULL, 0, h, force), OTF_E_FAULTED, "force is zero");
     OTF_ASSERT_OK(otf_haptic_fault(&fault, h));
     ck_assert_int_eq(fault, OTF_E_DEVICE);
@@ -201,14 +215,12 @@ START_TEST(openhaptics_faults_zero_the_force) {
     /* A servo loop that stops ticking. */
     h = open_openhaptics("");
     OTF_ASSERT_OK(otf_haptic_set_force(NULL, 0, h, force));
-    sleep_s(0.02);
+    force_becomes(hd.force, force);
     hd.stall(1);
     sleep_s(0.25);
     OTF_ASSERT_FAILS(otf_haptic_read(p, v, 1, &buttons, h), OTF_E_STALLED, "servo loop");
     hd.stall(0);
-    sleep_s(0.02);
-    hd.force(f);
-    ck_assert_double_eq(norm(f), 0);
+    force_becomes(hd.force, zero);
     otf_haptic_free(h);
     dlclose(hd.library);
 }
@@ -218,7 +230,7 @@ static otf_haptic *open_haply(const otf_emu *emu) {
     otf_haptic *h = NULL;
     otf_haptic_options opts;
     otf_haptic_options_init(&opts, sizeof opts);
-    opts.timeout_s = 0.25;
+    opts.timeout_s = 0.5;
     OTF_ASSERT_OK(otf_haptic_open(&h, emu->uri, &opts));
     return h;
 }

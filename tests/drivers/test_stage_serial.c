@@ -16,7 +16,7 @@
 static otf_stage_options short_timeout(void) {
     otf_stage_options opts;
     otf_stage_options_init(&opts, sizeof opts);
-    opts.timeout_s = 0.25;
+    opts.timeout_s = 0.3; /* 30 times a normal exchange: room for a loaded machine */
     return opts;
 }
 
@@ -84,7 +84,7 @@ static void open_fails(const char *protocol, const char *params, const char *con
 }
 
 START_TEST(open_faults) {
-    const char *slow[] = {"--latency-ms", "400", NULL};
+    const char *slow[] = {"--latency-ms", "1000", NULL};
     const char *no_actuator[] = {"--no-actuator", "1", NULL};
     const char *stall[] = {"--stall-after", "3", NULL};
     const char *garble[] = {"--garble-after", "0", NULL};

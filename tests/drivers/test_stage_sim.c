@@ -203,12 +203,17 @@ START_TEST(stream_takes_the_newest_target) {
     }
     target[0] = INFINITY;
     OTF_ASSERT_FAILS(otf_stage_stream_target(stage, target), OTF_E_INVALID_ARG, "finite");
-    sleep_s(0.05);
-    OTF_ASSERT_OK(otf_stage_stream_stop(stage));
-    OTF_ASSERT_OK(otf_stage_stream_stop(stage));
-    OTF_ASSERT_OK(otf_stage_stream_stats(&targets, &moves, &superseded, stage));
+    /* Every target is either sent or superseded once the thread catches up. */
+    for (i = 0; i < 200; ++i) {
+        OTF_ASSERT_OK(otf_stage_stream_stats(&targets, &moves, &superseded, stage));
+        if (moves + superseded == targets) break;
+        sleep_s(0.01);
+    }
     ck_assert_uint_eq(targets, 1001);
     ck_assert_uint_eq(moves + superseded, targets);
+    OTF_ASSERT_OK(otf_stage_stream_stop(stage));
+    OTF_ASSERT_OK(otf_stage_stream_stop(stage));
+    sleep_s(0.01);
     OTF_ASSERT_OK(otf_stage_position(p, 1, stage));
     ck_assert_double_eq_tol(p[0], 60, 1e-3);
     otf_stage_free(stage);

@@ -8,6 +8,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -24,6 +25,9 @@
 #include "otforce/otforce.h"
 
 namespace {
+
+volatile std::sig_atomic_t stop_requested = 0;
+void on_signal(int) { stop_requested = 1; }
 
 using otf::cli::Args;
 using otf::cli::UsageError;
@@ -58,8 +62,6 @@ const char* const usage_text =
     "\n"
     "exit codes: 0 ok, 1 failure, 2 usage error\n";
 
-volatile std::sig_atomic_t stop_requested = 0;
-void on_signal(int) { stop_requested = 1; }
 
 // A whole-number option >= 0; absent: nullopt (that fault is off).
 std::optional<long> count_option(const Args& args, const char* name) {
@@ -70,8 +72,14 @@ std::optional<long> count_option(const Args& args, const char* name) {
     return static_cast<long>(value);
 }
 
+// Sleeps in short steps, so that a SIGTERM ends the emulator at once even mid-latency.
 void sleep_s(double seconds) {
-    if (seconds > 0) std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+    using Clock = std::chrono::steady_clock;
+    const Clock::time_point end =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+    const Clock::duration step = std::chrono::milliseconds(5);
+    while (!stop_requested && Clock::now() < end)
+        std::this_thread::sleep_for(std::min<Clock::duration>(end - Clock::now(), step));
 }
 
 struct Faults {
