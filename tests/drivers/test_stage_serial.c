@@ -142,6 +142,36 @@ static void fault_holds(const char *protocol, const char *option, int after, int
     otf_emu_stop(&emu);
 }
 
+/* The device answers with an error mid-session (its axis-1 actuator is lost after the
+ * first move): the move that gets the error faults the stage, which holds `good`. */
+static void device_error_holds(const char *protocol, int after, const char *fragment) {
+    otf_emu emu;
+    char count[16];
+    const char *args[] = {"--lose-actuator-after", count, NULL};
+    otf_stage *stage;
+    const double good[3] = {10, 20, 30}, next[3] = {11, 20, 30};
+    double held[3];
+    int32_t fault = 0;
+    snprintf(count, sizeof count, "%d", after);
+    otf_emu_start(&emu, protocol, "", args);
+    stage = open_ok(&emu);
+    OTF_ASSERT_OK(otf_stage_move(NULL, 0, NULL, stage, good));
+    OTF_ASSERT_FAILS(otf_stage_move(NULL, 0, NULL, stage, next), OTF_E_DEVICE, fragment);
+    OTF_ASSERT_OK(otf_stage_fault(&fault, stage));
+    ck_assert_int_eq(fault, OTF_E_DEVICE);
+    OTF_ASSERT_FAILS(otf_stage_move(NULL, 0, NULL, stage, good), OTF_E_FAULTED, fragment);
+    OTF_ASSERT_OK(otf_stage_last_good_position(held, 1, stage));
+    ck_assert_double_eq(held[0], 10);
+    otf_stage_free(stage);
+    otf_emu_stop(&emu);
+}
+
+START_TEST(device_errors_mid_session_hold_the_last_good_position) {
+    device_error_holds("jena-nv40", JENA_OPEN_COMMANDS + 1, "'set,0,11.000': ErrorCode,25");
+    device_error_holds("pi-gcs", PI_OPEN_COMMANDS + 2, "'MOV 1 11.000000': GCS error 15");
+}
+END_TEST
+
 START_TEST(jena_faults_hold_the_last_good_position) {
     const int after = JENA_OPEN_COMMANDS + 1; /* open, then the setall */
     fault_holds("jena-nv40", "--garble-after", after, OTF_E_PROTOCOL, "garbled reply");
@@ -169,6 +199,7 @@ int main(void) {
     tcase_add_test(tc, open_faults);
     tcase_add_test(tc, jena_faults_hold_the_last_good_position);
     tcase_add_test(tc, pi_faults_hold_the_last_good_position);
+    tcase_add_test(tc, device_errors_mid_session_hold_the_last_good_position);
     suite_add_tcase(suite, tc);
     return otf_test_run(suite);
 }

@@ -22,6 +22,8 @@ public:
     virtual std::string reply(const std::string& command) = 0;
     // What the device sends when it stalls (the NV 40/3 sends XOFF; GCS just goes quiet).
     virtual std::string stall_bytes() const { return ""; }
+    // The actuator of channel 0 (axis 1) stops answering, as when its cable comes off.
+    virtual void lose_actuator() {}
     // Which byte of a reply --garble-after corrupts.
     virtual std::size_t garble_index(const std::string& reply) const { return reply.size() / 2; }
 };

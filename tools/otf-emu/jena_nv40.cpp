@@ -54,6 +54,8 @@ public:
 
     std::string stall_bytes() const override { return std::string(1, xoff); }
 
+    void lose_actuator() override { channels_[0].connected = false; }
+
 private:
     static std::string error(int code) { return "ErrorCode," + std::to_string(code) + "\r"; }
 

@@ -57,6 +57,7 @@ const char* const usage_text =
     "  --garble-after N       after N commands, one byte of every reply is corrupted\n"
     "  --stall-after N        after N commands, send XOFF (jena-nv40) and answer nothing\n"
     "  --disconnect-after N   answer N commands, then close the terminal (the driver sees EIO)\n"
+    "  --lose-actuator-after N  after N commands, channel 0 (axis 1) loses its actuator\n"
     "  --lifetime-s S         exit after S seconds (default 600)\n"
     "  --help, --version\n"
     "\n"
@@ -83,7 +84,7 @@ void sleep_s(double seconds) {
 }
 
 struct Faults {
-    std::optional<long> drop_after, garble_after, stall_after, disconnect_after;
+    std::optional<long> drop_after, garble_after, stall_after, disconnect_after, lose_after;
     double latency_s = 0;
 };
 
@@ -178,6 +179,7 @@ int serve(const std::string& protocol, const Args& args) {
     faults.garble_after = count_option(args, "garble-after");
     faults.stall_after = count_option(args, "stall-after");
     faults.disconnect_after = count_option(args, "disconnect-after");
+    faults.lose_after = count_option(args, "lose-actuator-after");
     faults.latency_s = args.number("latency-ms", 0.0) / 1000.0;
     const double lifetime_s = args.number("lifetime-s", 600.0);
     if (!(faults.latency_s >= 0 && faults.latency_s < 60))
@@ -212,6 +214,7 @@ int serve(const std::string& protocol, const Args& args) {
                 return otf::cli::exit_ok;
             }
             if (stalled) continue;
+            if (faults.lose_after && commands == *faults.lose_after + 1) device->lose_actuator();
             if (faults.stall_after && commands > *faults.stall_after) {
                 terminal.write_all(device->stall_bytes());
                 stalled = true;
@@ -247,7 +250,8 @@ int main(int argc, char** argv) {
         if (all.empty()) throw UsageError("no protocol given");
         const Args args(std::vector<std::string>(all.begin() + 1, all.end()),
                         {"link", "baud", "travel-um", "no-actuator", "latency-ms", "drop-after",
-                         "garble-after", "stall-after", "disconnect-after", "lifetime-s"},
+                         "garble-after", "stall-after", "disconnect-after", "lose-actuator-after",
+                         "lifetime-s"},
                         {});
         return serve(all[0], args);
     });

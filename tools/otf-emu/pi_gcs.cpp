@@ -64,6 +64,8 @@ public:
         return "";
     }
 
+    void lose_actuator() override { axes_.erase("1"); }
+
 private:
     void fail(int code) {
         if (error_ == 0) error_ = code;  // GCS keeps the first error until ERR? reads it
