@@ -131,6 +131,8 @@ otf_tool_test(stage_move_clamped 0 "\"sent_z_um\": 80, \"clamped_axes\": 4.*|cla
               ${STAGE} sim: move 10 20 200 --json)
 otf_tool_test(stage_ramp 0 "\"ramps\": \[\{\"velocity_um_s\": 50, \"achieved_um_s\": 4[5-9]"
               ${STAGE} "sim:?slew_um_s=1000" ramp --axis y --velocities 50,100 --distance 4 --json)
+otf_tool_test(stage_ramp_csv 0 "^ramp,velocity_um_s,achieved_um_s,duration_s,commands,command_rate_hz"
+              ${STAGE} sim: ramp --axis z --velocities 100 --distance 2 --csv)
 otf_tool_test(stage_ramp_out_of_travel 3 "leaves the travel"
               ${STAGE} sim: ramp --axis x --velocities 10 --distance 50)
 otf_tool_test(stage_ramp_no_axis 2 "ramp needs --axis" ${STAGE} sim: ramp --velocities 1 --distance 1)

@@ -32,6 +32,7 @@ const char* const usage_text =
     "                       one ramp of D um per velocity (um/s), alternating direction,\n"
     "                       from the current position -> per ramp: velocity_um_s,\n"
     "                       achieved_um_s, duration_s, commands, command_rate_hz\n"
+    "                       (--csv: the same as CSV with a header row)\n"
     "\n"
     "options:\n"
     "  --timeout-s T   longest wait for one device reply (default 0.5)\n"
@@ -94,7 +95,7 @@ Ramp run_ramp(otf_stage* stage, int axis, double velocity_um_s, double distance_
     return ramp;
 }
 
-int ramp(otf_stage* stage, const Args& args, bool json) {
+int ramp(otf_stage* stage, const Args& args, bool json, bool csv) {
     const std::string axis_name = args.text("axis", "");
     int axis = -1;
     for (int i = 0; i < 3; ++i)
@@ -131,6 +132,12 @@ int ramp(otf_stage* stage, const Args& args, bool json) {
                         i ? ", " : "", ramps[i].velocity_um_s, ramps[i].achieved_um_s,
                         ramps[i].duration_s, ramps[i].commands, ramps[i].commands / ramps[i].duration_s);
         std::printf("]}\n");
+    } else if (csv) {
+        std::printf("ramp,velocity_um_s,achieved_um_s,duration_s,commands,command_rate_hz\n");
+        for (std::size_t i = 0; i < ramps.size(); ++i)
+            std::printf("%zu,%.17g,%.17g,%.17g,%ld,%.17g\n", i + 1, ramps[i].velocity_um_s,
+                        ramps[i].achieved_um_s, ramps[i].duration_s, ramps[i].commands,
+                        ramps[i].commands / ramps[i].duration_s);
     } else {
         std::printf("%4s  %14s  %14s  %10s  %8s  %15s\n", "ramp", "velocity_um_s", "achieved_um_s",
                     "duration_s", "commands", "command_rate_hz");
@@ -153,12 +160,12 @@ int body(const std::vector<std::string>& argv) {
     }
     const otf::cli::DeviceCommand c = otf::cli::parse_device_command(
         argv, {{"info", 0}, {"read", 0}, {"move", 3}, {"ramp", 0}});
-    const Args args(c.rest, {"timeout-s", "axis", "velocities", "distance"}, {"json"});
+    const Args args(c.rest, {"timeout-s", "axis", "velocities", "distance"}, {"json", "csv"});
     const bool json = args.flag("json");
     const StagePtr stage = open(c.uri, args);
     std::vector<Row> rows;
     double xyz[6];
-    if (c.command == "ramp") return ramp(stage.get(), args, json);
+    if (c.command == "ramp") return ramp(stage.get(), args, json, args.flag("csv"));
     if (c.command == "info") {
         check_device(otf_stage_travel(xyz, 2, stage.get()));
         add_xyz(rows, "travel_min", "travel minimum", xyz);
