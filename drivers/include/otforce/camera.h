@@ -12,8 +12,9 @@
  *            opencv:0, opencv:///dev/video0, opencv:///data/run1.avi   OpenCV
  *                                    VideoCapture: V4L2 cameras by index or device, video
  *                                    files and printf-style image sequences
- *                                    (frame_%03d.png), through OpenCV's V4L2, FFmpeg and
- *                                    image-sequence backends. A live camera's frame time
+ *                                    (frame_%03d.png: in a URI, frame_%2503d.png), through
+ *                                    OpenCV's V4L2, FFmpeg and image-sequence backends.
+ *                                    A live camera's frame time
  *                                    is the time it arrived; a recording's is its index
  *                                    over its frame rate.
  *            sim: (frames rendered by the vision renderer) is not in this build yet.
