@@ -40,6 +40,8 @@ include(CTest)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)  # the library's geometry, and the simulated rig's
 
 add_subdirectory(libotforce)
+find_package(PkgConfig REQUIRED)
+add_subdirectory(drivers)
 add_subdirectory(tools)
 if(BUILD_TESTING)
   add_subdirectory(tests)

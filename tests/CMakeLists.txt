@@ -29,6 +29,27 @@ target_include_directories(test_calibration SYSTEM PRIVATE ${FFTW3_INCLUDE_DIR})
 target_link_libraries(test_calibration PRIVATE ${FFTW3_LIB})
 target_compile_definitions(test_learning PRIVATE OTF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
+# libotforce_drivers: the sim backends directly, the serial ones against otf-emu.
+function(otf_driver_test name source)
+  otf_check_test(${name} drivers ${source})
+  target_link_libraries(${name} PRIVATE otforce::otforce_drivers)
+  target_compile_definitions(${name} PRIVATE OTF_EMU_PATH="$<TARGET_FILE:otf-emu>")
+  add_dependencies(${name} otf-emu)
+endfunction()
+otf_driver_test(test_stage_sim drivers/test_stage_sim.c)
+otf_driver_test(test_stage_serial drivers/test_stage_serial.c)
+
+# A stand-in for OpenHaptics' libHD.so, so the openhaptics: backend runs its real dlopen path.
+add_library(fake_hd SHARED support/fake_hd.c)
+set_target_properties(fake_hd PROPERTIES OUTPUT_NAME HD LIBRARY_OUTPUT_DIRECTORY
+                      ${CMAKE_CURRENT_BINARY_DIR}/fake-hd)
+target_link_libraries(fake_hd PRIVATE Threads::Threads m)
+otf_driver_test(test_haptic drivers/test_haptic.c)
+otf_driver_test(test_camera drivers/test_camera.c)
+target_compile_definitions(test_haptic PRIVATE FAKE_HD_PATH="$<TARGET_FILE:fake_hd>")
+target_link_libraries(test_haptic PRIVATE ${CMAKE_DL_LIBS})
+add_dependencies(test_haptic fake_hd)
+
 # The umbrella header compiles cleanly as C89, C99 and C++17.
 set(OTF_HEADER_FLAGS -Wall -Wextra -pedantic -Werror -fsyntax-only
     -I${OTF_PUBLIC_INCLUDE} -I${OTF_GENERATED_INCLUDE})
@@ -48,6 +69,26 @@ add_test(NAME abi.symbols
                  ${PROJECT_SOURCE_DIR}/libotforce/otforce.map $<TARGET_FILE:otforce>)
 set_tests_properties(abi.header_c89 abi.header_c99 abi.header_cxx17 abi.header_lint
                      abi.symbols PROPERTIES LABELS abi)
+
+# libotforce_drivers is held to the same rules, with its own headers and version script.
+set(OTF_DRIVERS_INCLUDE ${PROJECT_SOURCE_DIR}/drivers/include)
+foreach(std c89 c99)
+  add_test(NAME abi.drivers_header_${std}
+           COMMAND ${CMAKE_C_COMPILER} -std=${std} ${OTF_HEADER_FLAGS} -I${OTF_DRIVERS_INCLUDE}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/abi/drivers_header.c)
+endforeach()
+add_test(NAME abi.drivers_header_cxx17
+         COMMAND ${CMAKE_CXX_COMPILER} -x c++ -std=c++17 ${OTF_HEADER_FLAGS} -I${OTF_DRIVERS_INCLUDE}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/abi/drivers_header.c)
+add_test(NAME abi.drivers_header_lint
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/abi/header_lint.sh
+                 ${OTF_DRIVERS_INCLUDE} ${OTF_GENERATED_INCLUDE})
+add_test(NAME abi.drivers_symbols
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/abi/symbols.sh ${OTF_DRIVERS_INCLUDE}
+                 ${PROJECT_SOURCE_DIR}/drivers/otforce_drivers.map
+                 $<TARGET_FILE:otforce_drivers>)
+set_tests_properties(abi.drivers_header_c89 abi.drivers_header_c99 abi.drivers_header_cxx17
+                     abi.drivers_header_lint abi.drivers_symbols PROPERTIES LABELS abi)
 
 # An outside project finds the installed library by find_package and by pkg-config.
 list(JOIN OTF_SANITIZER_FLAGS " " OTF_CONSUMER_FLAGS)
@@ -245,3 +286,45 @@ add_test(NAME bench.calibration_runs
          COMMAND ${OTF_EXPECT} 0 "\"learning_fit_20_points_us\": [0-9.]+, .*\"psd_calibration_1e6_samples_ms\": [0-9.]+"
                  $<TARGET_FILE:bench_calibration> 1)
 set_tests_properties(bench.calibration_runs PROPERTIES LABELS bench)
+
+# otf-stage and otf-haptic, on the sim: devices and against otf-emu.
+set(STAGE $<TARGET_FILE:otf-stage>)
+set(HAPTIC $<TARGET_FILE:otf-haptic>)
+set(WITH_EMU sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/with_emu.sh $<TARGET_FILE:otf-emu>)
+otf_tool_test(stage_info 0 "\"travel_max_x_um\": 80, .*\"position_z_um\": 40" ${STAGE} sim: info --json)
+otf_tool_test(stage_move_clamped 0 "\"sent_z_um\": 80, \"clamped_axes\": 4.*|clamped axes: z"
+              ${STAGE} sim: move 10 20 200 --json)
+otf_tool_test(stage_ramp 0 "\"ramps\": \[\{\"velocity_um_s\": 50, \"achieved_um_s\": 4[5-9]"
+              ${STAGE} "sim:?slew_um_s=1000" ramp --axis y --velocities 50,100 --distance 4 --json)
+otf_tool_test(stage_ramp_csv 0 "^ramp,velocity_um_s,achieved_um_s,duration_s,commands,command_rate_hz"
+              ${STAGE} sim: ramp --axis z --velocities 100 --distance 2 --csv)
+otf_tool_test(stage_ramp_out_of_travel 3 "leaves the travel"
+              ${STAGE} sim: ramp --axis x --velocities 10 --distance 50)
+otf_tool_test(stage_ramp_no_axis 2 "ramp needs --axis" ${STAGE} sim: ramp --velocities 1 --distance 1)
+otf_tool_test(stage_bad_scheme 3 "unknown stage scheme 'bogus:'" ${STAGE} bogus: info)
+otf_tool_test(stage_move_count 2 "move takes 3 numbers" ${STAGE} sim: move 1 2)
+otf_tool_test(stage_move_word 2 "takes a number, not 'x'" ${STAGE} sim: move 1 2 x)
+otf_tool_test(stage_help 0 "^usage: otf-stage" ${STAGE} --help)
+otf_tool_test(stage_version 0 "^otf-stage \\(otforce\\) ${PROJECT_VERSION}$" ${STAGE} --version)
+otf_tool_test(stage_jena_move 0 "\"sent_x_um\": 12.5, \"sent_y_um\": 30, \"sent_z_um\": 0\\.5"
+              ${WITH_EMU} jena-nv40 - ${STAGE} jena-nv40://@LINK@ move 12.5 30 0.5 --json)
+otf_tool_test(stage_pi_info 0 "\"travel_max_z_um\": 100"
+              ${WITH_EMU} pi-gcs "--travel-um 100" ${STAGE} pi-gcs://@LINK@ info --json)
+otf_tool_test(stage_jena_unplugged 1 "disconnected"
+              ${WITH_EMU} jena-nv40 "--disconnect-after 17" ${STAGE} jena-nv40://@LINK@ ramp --axis x --velocities 100 --distance 5)
+otf_tool_test(stage_jena_timeout 1 "no reply within 0.1"
+              ${WITH_EMU} jena-nv40 "--latency-ms 300" ${STAGE} jena-nv40://@LINK@ read --timeout-s 0.1)
+otf_tool_test(haptic_info 0 "\"max_force_N\": 3.2999999999999998, \"damping_N_s_per_mm\": 0.005"
+              ${HAPTIC} sim: info --json)
+otf_tool_test(haptic_force 0 "\"sent_x_N\": 1.6.*\"sent_y_N\": -1.2"
+              ${HAPTIC} "sim:?max_force_N=2" force 4 -3 0 --for-s 0.05 --json)
+otf_tool_test(haptic_read_haply 0 "\"position_x_mm\": -?[0-9.e-]+, \"position_y_mm\": [0-9]"
+              ${WITH_EMU} haply2diy - ${HAPTIC} haply2diy://@LINK@ read --json)
+otf_tool_test(haptic_force_haply_unplugged 1 "disconnected"
+              ${WITH_EMU} haply2diy "--disconnect-after 30" ${HAPTIC} haply2diy://@LINK@ force 0.5 0 0 --for-s 1)
+otf_tool_test(haptic_no_for 2 "force needs --for-s" ${HAPTIC} sim: force 1 0 0)
+otf_tool_test(haptic_bad_scheme 3 "unknown haptic scheme" ${HAPTIC} phantom: info)
+otf_tool_test(haptic_help 0 "^usage: otf-haptic" ${HAPTIC} --help)
+# The drivers benchmark runs end to end (its figures are for reading, not asserting).
+otf_tool_test(bench_drivers 0 "\"mode\": \"stream thread [^}]*\"targets_superseded\": [0-9]+"
+              $<TARGET_FILE:otf-bench-drivers> $<TARGET_FILE:otf-emu> --seconds 0.2)

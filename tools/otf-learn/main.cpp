@@ -80,9 +80,9 @@ int main(int argc, char** argv) {
             plot.x_label = "trial";
             plot.y_label = "value (mean per trial)";
             otf::cli::Series rows{"all rows", csv.column("trial"), csv.column("value"),
-                                  otf::cli::Series::Style::points, 0xaec7e8};
-            otf::cli::Series means{"trial mean", trial, mean, otf::cli::Series::Style::points, 0x1f77b4};
-            otf::cli::Series curve{"fit", {}, {}, otf::cli::Series::Style::line, 0xd62728};
+                                  otf::cli::Series::Style::points, 0xaec7e8, {}};
+            otf::cli::Series means{"trial mean", trial, mean, otf::cli::Series::Style::points, 0x1f77b4, {}};
+            otf::cli::Series curve{"fit", {}, {}, otf::cli::Series::Style::line, 0xd62728, {}};
             for (int i = 0; i <= 300; ++i) {
                 const double x = trial.front() + (trial.back() - trial.front()) * i / 300.0;
                 curve.x.push_back(x);

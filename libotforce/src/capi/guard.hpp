@@ -2,7 +2,6 @@
 // code, a thread-local message and, for calls on a handle, the handle's message.
 #pragma once
 
-#include <Eigen/Core>
 #include <exception>
 #include <new>
 
@@ -38,13 +37,6 @@ int guard(const char* function, const HandleError* handle_error, Body&& body) no
 template <class Handle>
 const HandleError* error_of(const Handle* handle) {
     return handle != nullptr ? &handle->error : nullptr;
-}
-
-// Writes a vector to a caller's xyz array.
-inline void put_xyz(double* out, const Eigen::Vector3d& v) {
-    out[0] = v.x();
-    out[1] = v.y();
-    out[2] = v.z();
 }
 
 // A required pointer argument.

@@ -1,6 +1,8 @@
 // What one capi file needs of another's handle: the internal object behind it.
 #pragma once
 
+#include <Eigen/Core>
+
 #include "frames/frames.hpp"
 #include "guidance/governor.hpp"
 #include "guidance/guidance.hpp"
@@ -11,6 +13,13 @@
 #include "scene/scene.hpp"
 
 namespace otf::capi {
+
+// Writes a vector to a caller's xyz array.
+inline void put_xyz(double* out, const Eigen::Vector3d& v) {
+    out[0] = v.x();
+    out[1] = v.y();
+    out[2] = v.z();
+}
 
 Scene& scene_of(const otf_scene* scene);
 const Frames& frames_of(const otf_frames* frames);
