@@ -126,6 +126,28 @@ OTF_API int otf_guidance_evaluate(otf_guidance_forces *out, otf_guidance *guidan
                                   const double trapped_um[3],
                                   const double stylus_velocity_mm_s[3], double time_s);
 
+/* Where otf_guidance_evaluate_flat() puts each part of one tick in its output array. */
+typedef enum otf_guidance_flat {
+    OTF_GUIDANCE_FLAT_TOTAL = 0,       /* total_N, 3 values */
+    OTF_GUIDANCE_FLAT_FIELD = 3,       /* field_N, 3 values */
+    OTF_GUIDANCE_FLAT_FIXTURE = 6,     /* fixture_N, 3 values */
+    OTF_GUIDANCE_FLAT_DRAG = 9,        /* drag_N, 3 values */
+    OTF_GUIDANCE_FLAT_POTENTIAL = 12,  /* potential_N_mm */
+    OTF_GUIDANCE_FLAT_RAMP = 13,       /* ramp */
+    OTF_GUIDANCE_FLAT_UNSATURATED = 14, /* unsaturated_N */
+    OTF_GUIDANCE_FLAT_COUNT = 15       /* the array length out_capacity must reach */
+} otf_guidance_flat;
+
+/* otf_guidance_evaluate() for callers that cannot pass structs (LabVIEW,
+ * bindings/labview): the same tick, written as OTF_GUIDANCE_FLAT_COUNT doubles at the
+ * otf_guidance_flat offsets, and the otf_guidance_flag bits. Writes zeros and
+ * OTF_GUIDANCE_ZEROED on any error except a NULL output or out_capacity below
+ * OTF_GUIDANCE_FLAT_COUNT (OTF_E_CAPACITY), which write nothing. */
+OTF_API int otf_guidance_evaluate_flat(double *out_values, size_t out_capacity,
+                                       uint32_t *out_flags, otf_guidance *guidance,
+                                       const double trapped_um[3],
+                                       const double stylus_velocity_mm_s[3], double time_s);
+
 /* The field alone at a point: force (N, 3 values) and potential (N mm); no ramp, no
  * saturation. For force maps and path planning. */
 OTF_API int otf_guidance_field(double *out_force_N, double *out_potential_N_mm,

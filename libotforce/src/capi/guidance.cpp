@@ -35,6 +35,24 @@ const otf::HandleError* error_of(const Handle* handle) {
     return handle != nullptr ? &handle->error : nullptr;
 }
 
+// One tick into *forces, which is all zero with OTF_GUIDANCE_ZEROED on any error (the
+// safety rule of guidance.h); shared by the struct and the flat entry points.
+int evaluate_tick(const char* function, otf_guidance_forces* forces, otf_guidance* guidance,
+                  const double trapped_um[3], const double stylus_velocity_mm_s[3], double time_s) {
+    const int status = otf::capi::guard(function, error_of(guidance), [&] {
+        const Eigen::Vector3d p = otf::require_point("trapped_um", trapped_um);
+        if (stylus_velocity_mm_s == nullptr) throw otf::Error(OTF_E_NULL, "stylus_velocity_mm_s is NULL");
+        otf::capi::require("guidance", guidance)
+            ->guidance.evaluate(forces, p, Eigen::Map<const Eigen::Vector3d>(stylus_velocity_mm_s),
+                                time_s);
+    });
+    if (status != OTF_OK) {
+        *forces = otf_guidance_forces{};
+        forces->flags = OTF_GUIDANCE_ZEROED;
+    }
+    return status;
+}
+
 }  // namespace
 
 extern "C" {
@@ -90,23 +108,46 @@ OTF_API int otf_guidance_evaluate(otf_guidance_forces* out, otf_guidance* guidan
     if (out == nullptr)
         return otf::capi::fail(error_of(guidance), __func__, OTF_E_NULL, "out is NULL");
     otf_guidance_forces forces{};
-    int status = otf::capi::guard(__func__, error_of(guidance), [&] {
+    const int status = otf::capi::guard(__func__, error_of(guidance), [&] {
         otf::check_struct_size(forces_name, out->struct_size, otf::Guidance::force_fields());
-        const Eigen::Vector3d p = otf::require_point("trapped_um", trapped_um);
-        if (stylus_velocity_mm_s == nullptr) throw otf::Error(OTF_E_NULL, "stylus_velocity_mm_s is NULL");
-        otf::capi::require("guidance", guidance)
-            ->guidance.evaluate(&forces, p, Eigen::Map<const Eigen::Vector3d>(stylus_velocity_mm_s),
-                                time_s);
     });
-    if (status == OTF_E_STRUCT_SIZE) return status;  // nowhere safe to write
-    if (status != OTF_OK) {
-        forces = otf_guidance_forces{};  // the safety rule: an error is a zero force
-        forces.flags = OTF_GUIDANCE_ZEROED;
-    }
+    if (status != OTF_OK) return status;  // nowhere safe to write
+    const int evaluated =
+        evaluate_tick(__func__, &forces, guidance, trapped_um, stylus_velocity_mm_s, time_s);
     const int written = otf::capi::guard(__func__, error_of(guidance), [&] {
         otf::write_options(forces_name, out, out->struct_size, forces, otf::Guidance::force_fields());
     });
-    return status != OTF_OK ? status : written;
+    return evaluated != OTF_OK ? evaluated : written;
+}
+
+OTF_API int otf_guidance_evaluate_flat(double* out_values, size_t out_capacity, uint32_t* out_flags,
+                                       otf_guidance* guidance, const double trapped_um[3],
+                                       const double stylus_velocity_mm_s[3], double time_s) {
+    const int status = otf::capi::guard(__func__, error_of(guidance), [&] {
+        otf::capi::require("out_values", out_values);
+        otf::capi::require("out_flags", out_flags);
+        if (out_capacity < OTF_GUIDANCE_FLAT_COUNT)
+            throw otf::Error(OTF_E_CAPACITY, "out_capacity is " + std::to_string(out_capacity) +
+                                                 "; it must be at least OTF_GUIDANCE_FLAT_COUNT (" +
+                                                 std::to_string(OTF_GUIDANCE_FLAT_COUNT) + ")");
+    });
+    if (status != OTF_OK) return status;  // nowhere safe to write
+    otf_guidance_forces f{};
+    const int evaluated =
+        evaluate_tick(__func__, &f, guidance, trapped_um, stylus_velocity_mm_s, time_s);
+    const struct {
+        int at;
+        const double* xyz;
+    } vectors[] = {{OTF_GUIDANCE_FLAT_TOTAL, f.total_N},
+                   {OTF_GUIDANCE_FLAT_FIELD, f.field_N},
+                   {OTF_GUIDANCE_FLAT_FIXTURE, f.fixture_N},
+                   {OTF_GUIDANCE_FLAT_DRAG, f.drag_N}};
+    for (const auto& v : vectors) std::memcpy(out_values + v.at, v.xyz, 3 * sizeof(double));
+    out_values[OTF_GUIDANCE_FLAT_POTENTIAL] = f.potential_N_mm;
+    out_values[OTF_GUIDANCE_FLAT_RAMP] = f.ramp;
+    out_values[OTF_GUIDANCE_FLAT_UNSATURATED] = f.unsaturated_N;
+    *out_flags = f.flags;
+    return evaluated;
 }
 
 OTF_API int otf_guidance_field(double* out_force_N, double* out_potential_N_mm,
