@@ -30,6 +30,7 @@ include(CTest)
 
 add_subdirectory(libotforce)
 add_subdirectory(tools)
+add_subdirectory(bindings)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

@@ -92,3 +92,12 @@ otf_check_test(test_planner unit unit/test_planner.c)
 otf_tool_test(bench_guidance_quick 0 "\"benchmark\": \"guidance_tick\".*\"obstacles\": 1000"
               $<TARGET_FILE:otf-bench-guidance> --quick)
 otf_tool_test(bench_guidance_usage 2 "unknown option" $<TARGET_FILE:otf-bench-guidance> --fast)
+
+# The struct-free tick for LabVIEW, and the shared test vectors (also read by Python and
+# Octave below).
+otf_check_test(test_guidance_flat unit unit/test_guidance_flat.c)
+pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+otf_check_test(test_vectors unit unit/test_vectors.c)
+target_link_libraries(test_vectors PRIVATE PkgConfig::CJSON)
+target_compile_definitions(test_vectors PRIVATE
+  OTF_VECTORS_JSON="${CMAKE_CURRENT_SOURCE_DIR}/data/vectors.json")

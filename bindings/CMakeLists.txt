@@ -1,0 +1,22 @@
+# The language bindings: Python (pure, over the C ABI), MATLAB/Octave (one MEX gateway) and
+# the LabVIEW subset. Their tests run the built library from the build tree.
+set(OTF_PUBLIC_INCLUDE ${PROJECT_SOURCE_DIR}/libotforce/include)
+set(OTF_GENERATED_INCLUDE ${PROJECT_BINARY_DIR}/libotforce/include)
+
+# Interpreters load the library with dlopen; under the sanitizers the ASan runtime must be
+# loaded first, and the interpreters' own exit-time allocations are not ours to report.
+set(OTF_BINDING_ENV "OTFORCE_LIBRARY=$<TARGET_FILE:otforce>")
+if(OTF_SANITIZE)
+  execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE OTF_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
+  list(APPEND OTF_BINDING_ENV "LD_PRELOAD=${OTF_LIBASAN}"
+       "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
+
+# The system python3 first: tools/setup installs numpy and pytest as Debian packages.
+find_program(OTF_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(OTF_PYTHON python3)
+
+add_subdirectory(python)
+add_subdirectory(matlab)
+add_subdirectory(labview)

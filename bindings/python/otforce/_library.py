@@ -1,0 +1,262 @@
+"""Loading libotforce and calling it: the signature table, status checks and errors.
+
+Every C function the package uses is declared here once, with ctypes argument and result
+types, by the module that wraps it (``declare``). tests/test_signatures.py checks that
+table against the public headers, so a binding cannot drift from the C ABI.
+"""
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import os
+import pathlib
+import shutil
+import subprocess
+from typing import Any, Callable, Iterable, List, Optional, Sequence
+
+from . import __version__
+
+_SONAME = "libotforce.so.0"
+
+
+class LibraryNotFoundError(ImportError):
+    """libotforce could not be found or loaded; the message lists every place tried."""
+
+
+class VersionMismatchError(ImportError):
+    """The loaded libotforce is not the version this package was written for."""
+
+
+class OtfError(Exception):
+    """A libotforce call failed. ``status`` is the otf_status code (negative),
+    ``status_name`` its name and ``message`` the library's message for the call."""
+
+    def __init__(self, status: int, message: str, function: str) -> None:
+        self.status = status
+        self.function = function
+        self.message = message
+        try:
+            from .enums import Status
+            self.status_name = Status(status).name
+        except ValueError:
+            self.status_name = f"status {status}"
+        super().__init__(f"{message} [{self.status_name} ({status})]")
+
+
+def _candidates() -> List[pathlib.Path]:
+    """Where the library may be, in the order tried (after OTFORCE_LIBRARY)."""
+    found: List[pathlib.Path] = []
+    # The build tree: this package sits in <source>/bindings/python/otforce.
+    source = pathlib.Path(__file__).resolve().parents[3]
+    for build in sorted((source / "build").glob("*/libotforce")):
+        found.append(build / _SONAME)
+    # An installed prefix: pkg-config knows it (PKG_CONFIG_PATH for a non-system prefix),
+    # and so does the environment this package was installed into.
+    if shutil.which("pkg-config"):
+        try:
+            libdir = subprocess.run(["pkg-config", "--variable=libdir", "otforce"],
+                                    capture_output=True, text=True, timeout=10).stdout.strip()
+            if libdir:
+                found.append(pathlib.Path(libdir) / _SONAME)
+        except (OSError, subprocess.SubprocessError):
+            pass
+    import sys
+    for prefix in {sys.prefix, sys.base_prefix}:
+        for libdir in ("lib", "lib64", "lib/x86_64-linux-gnu", "lib/aarch64-linux-gnu"):
+            found.append(pathlib.Path(prefix) / libdir / _SONAME)
+    return found
+
+
+def _load() -> ctypes.CDLL:
+    tried: List[str] = []
+    explicit = os.environ.get("OTFORCE_LIBRARY")
+    if explicit:
+        try:
+            return ctypes.CDLL(explicit)
+        except OSError as e:
+            raise LibraryNotFoundError(
+                f"OTFORCE_LIBRARY is {explicit!r}, which cannot be loaded: {e}") from None
+    for path in _candidates():
+        tried.append(str(path))
+        if path.exists():
+            try:
+                return ctypes.CDLL(str(path))
+            except OSError as e:
+                tried[-1] += f" ({e})"
+    # Last, the dynamic linker's own search (ldconfig, LD_LIBRARY_PATH).
+    name = ctypes.util.find_library("otforce") or _SONAME
+    tried.append(f"{name} through the dynamic linker")
+    try:
+        return ctypes.CDLL(name)
+    except OSError:
+        raise LibraryNotFoundError(
+            "libotforce not found. Set OTFORCE_LIBRARY to the path of libotforce.so.0, "
+            "build the source tree, or install the library where pkg-config or the dynamic "
+            "linker finds it. Tried: " + "; ".join(tried)) from None
+
+
+lib = _load()
+lib.otf_version.restype = None
+lib.otf_version.argtypes = [ctypes.POINTER(ctypes.c_int32)] * 3
+lib.otf_version_string.restype = ctypes.c_char_p
+lib.otf_version_string.argtypes = []
+
+
+def library_version() -> tuple:
+    parts = [ctypes.c_int32() for _ in range(3)]
+    lib.otf_version(*[ctypes.byref(p) for p in parts])
+    return tuple(p.value for p in parts)
+
+
+def check_version(package_version: str) -> None:
+    """Raises VersionMismatchError unless the loaded library suits package_version."""
+    want = tuple(int(x) for x in package_version.split(".")[:2])
+    have = library_version()
+    # Before 1.0 a minor release may break the ABI (as the CMake package says), so the
+    # major and minor versions must both match.
+    if have[:2] != want:
+        raise VersionMismatchError(
+            f"the otforce Python package {package_version} needs libotforce {want[0]}.{want[1]}.x, "
+            f"but {getattr(lib, '_name', '?')} is {'.'.join(map(str, have))}")
+
+
+check_version(__version__)
+
+# Every declared function, for the signature test: name -> (restype, argtypes).
+declared: dict = {}
+
+
+def declare(name: str, restype: Any, argtypes: Sequence[Any]) -> Callable:
+    fn = getattr(lib, name)
+    fn.restype = restype
+    fn.argtypes = list(argtypes)
+    declared[name] = (restype, list(argtypes))
+    return fn
+
+
+declare("otf_strerror", ctypes.c_char_p, [ctypes.c_int])
+declare("otf_last_error_copy", ctypes.c_int, [ctypes.c_char_p, ctypes.c_size_t])
+
+
+def _copy_message(copy: Callable[..., int], *handle: Any) -> str:
+    """Reads a message through an snprintf-style copy function."""
+    n = copy(None, 0, *handle)
+    if n < 0:
+        return ""
+    buf = ctypes.create_string_buffer(n + 1)
+    copy(buf, n + 1, *handle)
+    return buf.value.decode("utf-8", "replace")
+
+
+def check(status: int, function: str, handle: Optional["Handle"] = None) -> None:
+    """Raises OtfError for a failing status. The message is read from the handle when the
+    call acted on one (the per-handle copy), else from this thread's message."""
+    if status == 0:
+        return
+    if handle is not None and handle._ptr is not None:
+        message = _copy_message(handle._error_copy, handle._ptr)
+    else:
+        message = _copy_message(lib.otf_last_error_copy)
+    raise OtfError(status, message or lib.otf_strerror(status).decode(), function)
+
+
+def call(name: str, *args: Any, handle: Optional["Handle"] = None) -> None:
+    check(getattr(lib, name)(*args), name, handle)
+
+
+class Handle:
+    """An owned libotforce handle. close() frees it once; later calls raise ValueError.
+    Garbage collection closes a handle that was not closed, so nothing leaks and nothing is
+    freed twice."""
+
+    _kind = ""                        # "scene" for otf_scene: otf_<kind>_free, ..._last_error_copy
+    _ptr: Optional[Any] = None
+
+    @classmethod
+    def declare_handle(cls, pointer_type: Any) -> None:
+        """Declares free and last_error_copy for this handle type."""
+        cls._pointer_type = pointer_type
+        cls._free = staticmethod(declare(f"otf_{cls._kind}_free", None, [pointer_type]))
+        cls._error_copy = staticmethod(declare(
+            f"otf_{cls._kind}_last_error_copy", ctypes.c_int,
+            [ctypes.c_char_p, ctypes.c_size_t, pointer_type]))
+
+    def _create(self, name: str, *args: Any) -> None:
+        out = self._pointer_type()
+        call(name, ctypes.byref(out), *args)
+        self._ptr = out
+
+    @property
+    def ptr(self) -> Any:
+        if self._ptr is None:
+            raise ValueError(f"this otf_{self._kind} handle is closed")
+        return self._ptr
+
+    def _call(self, name: str, *args: Any, outputs: int = 0) -> None:
+        """Calls a function whose arguments are: `outputs` output arguments, the handle,
+        then the inputs - the argument order of common.h."""
+        ptr = self.ptr
+        check(getattr(lib, name)(*args[:outputs], ptr, *args[outputs:]), name, self)
+
+    def close(self) -> None:
+        ptr, self._ptr = self._ptr, None
+        if ptr is not None:
+            self._free(ptr)
+
+    @property
+    def closed(self) -> bool:
+        return self._ptr is None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    def __del__(self) -> None:
+        # At interpreter shutdown the library's globals may already be gone.
+        try:
+            self.close()
+        except Exception:
+            pass
+
+
+def options(struct_type: Any, init_name: str, values: dict) -> Any:
+    """An option struct with the library's defaults, then the caller's keyword values.
+    Unknown names raise TypeError with the valid ones."""
+    opts = struct_type()
+    call(init_name, ctypes.byref(opts), ctypes.sizeof(opts))
+    names = [f for f, _ in struct_type._fields_ if f != "struct_size"]
+    for key, value in values.items():
+        if key not in names:
+            raise TypeError(f"unknown option {key!r}; the options are {', '.join(names)}")
+        current = getattr(opts, key)
+        if isinstance(current, ctypes.Array):
+            seq = list(value)
+            if len(seq) != len(current):
+                raise ValueError(f"option {key!r} takes {len(current)} values, not {len(seq)}")
+            for i, v in enumerate(seq):
+                current[i] = v
+        else:
+            setattr(opts, key, value)
+    return opts
+
+
+def options_dict(opts: Any) -> dict:
+    out = {}
+    for name, _ in opts._fields_:
+        if name == "struct_size":
+            continue
+        v = getattr(opts, name)
+        out[name] = tuple(v) if isinstance(v, ctypes.Array) else v
+    return out
+
+
+def opaque(name: str) -> Any:
+    """A distinct pointer type per handle, so ctypes refuses a scene where frames are due."""
+    return ctypes.POINTER(type(name, (ctypes.Structure,), {}))
+
+
+def declare_all(table: Iterable[tuple]) -> None:
+    for name, restype, argtypes in table:
+        declare(name, restype, argtypes)

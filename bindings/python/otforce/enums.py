@@ -1,0 +1,95 @@
+"""The C enums, as Python enums. tests/test_signatures.py checks every value against the
+headers."""
+from enum import IntEnum, IntFlag
+
+
+class Status(IntEnum):          # otf_status (common.h)
+    OK = 0
+    E_NULL = -1
+    E_INVALID_ARG = -2
+    E_DOMAIN = -3
+    E_STRUCT_SIZE = -4
+    E_CAPACITY = -5
+    E_NO_MEMORY = -6
+    E_INTERNAL = -7
+
+
+class Frame(IntEnum):           # otf_frame (frames.h)
+    SAMPLE_UM = 0
+    IMAGE_PX = 1
+    HAPTIC_MM = 2
+
+
+class WallMotion(IntEnum):      # otf_wall_motion (physics.h)
+    PARALLEL = 0
+    PERPENDICULAR = 1
+
+
+class Role(IntEnum):            # otf_role (scene.h)
+    ANCHOR = 0
+    MOBILE = 1
+    OBSTACLE = 2
+    TRAPPED = 3
+
+
+class Shape(IntEnum):           # otf_shape (scene.h)
+    SPHERE = 0
+    CAPSULE = 1
+    BOX = 2
+
+
+class SpatialIndex(IntEnum):    # otf_spatial_index (scene.h)
+    GRID = 0
+    NONE = 1
+
+
+class GoalKernel(IntEnum):      # otf_goal_kernel (guidance.h)
+    PARABOLIC = 0
+    CONICAL = 1
+
+
+class ObstacleKernel(IntEnum):  # otf_obstacle_kernel (guidance.h)
+    CUBIC = 0
+    FIRAS = 1
+
+
+class GuidanceFlag(IntFlag):    # otf_guidance_flag (guidance.h)
+    SATURATED = 1
+    FIXTURE_ACTIVE = 2
+    CONTACT = 4
+    ZEROED = 8
+
+
+class GovernorFlag(IntFlag):    # otf_governor_flag (governor.h)
+    SPEED_LIMITED = 1
+    TRAVEL_CLAMPED = 2
+    DT_CLAMPED = 4
+
+
+class PlanOutcome(IntEnum):     # otf_plan_outcome (planner.h)
+    REACHED = 0
+    STALLED = 1
+    DETOURED = 2
+    STEP_LIMIT = 3
+
+
+class PlanFallback(IntEnum):    # otf_plan_fallback (planner.h)
+    NONE = 0
+    ASTAR = 1
+
+
+# C enum name -> (Python enum, prefix of its C members), for the signature test.
+C_ENUMS = {
+    "otf_status": (Status, "OTF_"),
+    "otf_frame": (Frame, "OTF_FRAME_"),
+    "otf_wall_motion": (WallMotion, "OTF_WALL_"),
+    "otf_role": (Role, "OTF_ROLE_"),
+    "otf_shape": (Shape, "OTF_SHAPE_"),
+    "otf_spatial_index": (SpatialIndex, "OTF_INDEX_"),
+    "otf_goal_kernel": (GoalKernel, "OTF_GOAL_"),
+    "otf_obstacle_kernel": (ObstacleKernel, "OTF_OBSTACLE_"),
+    "otf_guidance_flag": (GuidanceFlag, "OTF_GUIDANCE_"),
+    "otf_governor_flag": (GovernorFlag, "OTF_GOVERNOR_"),
+    "otf_plan_outcome": (PlanOutcome, "OTF_PLAN_"),
+    "otf_plan_fallback": (PlanFallback, "OTF_PLAN_FALLBACK_"),
+}
