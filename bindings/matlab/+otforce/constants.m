@@ -1,0 +1,5 @@
+function c = constants()
+%CONSTANTS The otforce enum values by name: c.ROLE_ANCHOR, c.FRAME_HAPTIC_MM, ...
+%   (the C names without OTF_), taken from the header the gateway was built with.
+c = otforce_mex('constants');
+end

@@ -1,0 +1,776 @@
+/*
+ * otforce_mex.c - the one MEX gateway of the MATLAB/Octave bindings (package +otforce).
+ *
+ *   out = otforce_mex('command', args...)
+ *
+ * The first argument names a command (the C function without its otf_ prefix); a table
+ * maps it to a handler that checks the count, class and size of every argument before it
+ * calls libotforce. Handles never leave as pointers: the gateway keeps them in a table and
+ * gives MATLAB an id (a double) that encodes slot and generation, so a stale, freed or
+ * wrong-kind id is an error, never a crash or a double free. mexAtExit frees whatever is
+ * left when the MEX file is cleared.
+ *
+ * Errors are raised with the identifier otforce:<STATUS> (e.g. otforce:E_DOMAIN) and the
+ * library's message - from the handle's own copy for calls on a handle.
+ *
+ * Builds with MATLAB's mex and with Octave's mkoctfile --mex (bindings/matlab/CMakeLists.txt).
+ * Adding a module: write its handlers, add rows to `commands`, and for a new handle type a
+ * kind with its free and last_error_copy functions in `kinds`.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "mex.h"
+#include "otforce/otforce.h"
+
+/* --- errors ------------------------------------------------------------------------- */
+
+static const char *status_id(int status) {
+    switch (status) {
+        case OTF_E_NULL: return "otforce:E_NULL";
+        case OTF_E_INVALID_ARG: return "otforce:E_INVALID_ARG";
+        case OTF_E_DOMAIN: return "otforce:E_DOMAIN";
+        case OTF_E_STRUCT_SIZE: return "otforce:E_STRUCT_SIZE";
+        case OTF_E_CAPACITY: return "otforce:E_CAPACITY";
+        case OTF_E_NO_MEMORY: return "otforce:E_NO_MEMORY";
+        case OTF_E_INTERNAL: return "otforce:E_INTERNAL";
+    }
+    return "otforce:E_UNKNOWN";
+}
+
+static void fail_arg(const char *command, const char *what) {
+    mexErrMsgIdAndTxt("otforce:bad_argument", "otforce_mex('%s'): %s", command, what);
+}
+
+/* --- handles ------------------------------------------------------------------------ */
+
+typedef enum { KIND_FRAMES, KIND_SCENE, KIND_GUIDANCE, KIND_GOVERNOR, KIND_COUNT } kind_t;
+
+typedef struct {
+    const char *name;
+    void (*free_fn)(void *);
+    int (*error_copy)(char *, size_t, const void *);
+} kind_info;
+
+static void free_frames(void *p) { otf_frames_free((otf_frames *)p); }
+static void free_scene(void *p) { otf_scene_free((otf_scene *)p); }
+static void free_guidance(void *p) { otf_guidance_free((otf_guidance *)p); }
+static void free_governor(void *p) { otf_governor_free((otf_governor *)p); }
+static int copy_frames(char *b, size_t n, const void *p) { return otf_frames_last_error_copy(b, n, (const otf_frames *)p); }
+static int copy_scene(char *b, size_t n, const void *p) { return otf_scene_last_error_copy(b, n, (const otf_scene *)p); }
+static int copy_guidance(char *b, size_t n, const void *p) { return otf_guidance_last_error_copy(b, n, (const otf_guidance *)p); }
+static int copy_governor(char *b, size_t n, const void *p) { return otf_governor_last_error_copy(b, n, (const otf_governor *)p); }
+
+static const kind_info kinds[KIND_COUNT] = {
+    {"frames", free_frames, copy_frames},
+    {"scene", free_scene, copy_scene},
+    {"guidance", free_guidance, copy_guidance},
+    {"governor", free_governor, copy_governor},
+};
+
+enum { SLOTS = 4096 };
+typedef struct {
+    void *ptr;          /* NULL when free */
+    kind_t kind;
+    uint32_t generation;
+} slot_t;
+static slot_t slots[SLOTS];
+static int at_exit_registered;
+
+static void free_all(void) {
+    int i;
+    for (i = 0; i < SLOTS; ++i)
+        if (slots[i].ptr != NULL) {
+            kinds[slots[i].kind].free_fn(slots[i].ptr);
+            slots[i].ptr = NULL;
+        }
+}
+
+/* id = generation * SLOTS + slot + 1: exact in a double up to 2^53. */
+static mxArray *new_handle(kind_t kind, void *ptr) {
+    int i;
+    for (i = 0; i < SLOTS && slots[i].ptr != NULL; ++i) {}
+    if (i == SLOTS) {
+        kinds[kind].free_fn(ptr);
+        mexErrMsgIdAndTxt("otforce:too_many_handles",
+                          "otforce: %d handles are open; free some first", SLOTS);
+    }
+    slots[i].ptr = ptr;
+    slots[i].kind = kind;
+    slots[i].generation += 1;
+    return mxCreateDoubleScalar((double)slots[i].generation * SLOTS + i + 1);
+}
+
+static slot_t *find_slot(const char *command, const mxArray *a, kind_t kind, const char *name) {
+    char what[160];
+    double id;
+    if (!mxIsDouble(a) || mxIsComplex(a) || mxGetNumberOfElements(a) != 1) {
+        snprintf(what, sizeof what, "%s must be an otforce %s handle (a scalar id)", name,
+                 kinds[kind].name);
+        fail_arg(command, what);
+    }
+    id = mxGetScalar(a);
+    if (id >= 1 && id <= 9007199254740992.0 && id == floor(id)) {
+        const uint64_t k = (uint64_t)id - 1;
+        slot_t *s = &slots[k % SLOTS];
+        if (s->ptr != NULL && s->generation == k / SLOTS) {
+            if (s->kind == kind) return s;
+            snprintf(what, sizeof what, "%s is a %s handle; a %s handle is needed", name,
+                     kinds[s->kind].name, kinds[kind].name);
+            fail_arg(command, what);
+        }
+    }
+    snprintf(what, sizeof what, "%s is not an open otforce handle (freed already?)", name);
+    fail_arg(command, what);
+    return NULL;
+}
+
+/* Raises the status of a failed call: the handle's message when there is a handle. */
+static void check(int status, const char *function, const slot_t *handle) {
+    char message[1024];
+    if (status == OTF_OK) return;
+    if (handle != NULL)
+        kinds[handle->kind].error_copy(message, sizeof message, handle->ptr);
+    else
+        otf_last_error_copy(message, sizeof message);
+    if (message[0] == '\0') snprintf(message, sizeof message, "%s: %s", function, otf_strerror(status));
+    mexErrMsgIdAndTxt(status_id(status), "%s [%s, %d]", message, status_id(status) + 8, status);
+}
+
+/* --- arguments ---------------------------------------------------------------------- */
+
+typedef struct {
+    const char *command;
+    int nrhs;
+    const mxArray **prhs;
+} args_t;
+
+static const mxArray *arg(const args_t *a, int i) { return a->prhs[i]; }
+
+static int is_real_double(const mxArray *m) {
+    return mxIsDouble(m) && !mxIsComplex(m) && !mxIsSparse(m);
+}
+
+static double arg_double(const args_t *a, int i, const char *name) {
+    char what[160];
+    if (!is_real_double(arg(a, i)) || mxGetNumberOfElements(arg(a, i)) != 1) {
+        snprintf(what, sizeof what, "%s must be a real double scalar", name);
+        fail_arg(a->command, what);
+    }
+    return mxGetScalar(arg(a, i));
+}
+
+/* An integer held in a double (MATLAB's default numbers), in [lo, hi]. */
+static double arg_integer(const args_t *a, int i, const char *name, double lo, double hi) {
+    char what[200];
+    const double v = arg_double(a, i, name);
+    if (!(v == floor(v) && v >= lo && v <= hi)) {
+        snprintf(what, sizeof what, "%s is %g; it must be a whole number from %.0f to %.0f",
+                 name, v, lo, hi);
+        fail_arg(a->command, what);
+    }
+    return v;
+}
+
+static void arg_vec3(const args_t *a, int i, const char *name, double out[3]) {
+    char what[160];
+    const mxArray *m = arg(a, i);
+    if (!is_real_double(m) || mxGetNumberOfElements(m) != 3 || mxGetNumberOfDimensions(m) != 2 ||
+        (mxGetM(m) != 1 && mxGetN(m) != 1)) {
+        snprintf(what, sizeof what, "%s must be a real double 3-vector", name);
+        fail_arg(a->command, what);
+    }
+    memcpy(out, mxGetPr(m), 3 * sizeof(double));
+}
+
+/* An N-by-3 matrix as interleaved xyz (mxMalloc'd: freed even if an error follows). */
+static double *arg_points(const args_t *a, int i, const char *name, size_t *count) {
+    char what[160];
+    const mxArray *m = arg(a, i);
+    size_t n, k;
+    double *xyz;
+    const double *pr;
+    if (!is_real_double(m) || mxGetNumberOfDimensions(m) != 2 ||
+        (mxGetN(m) != 3 && mxGetNumberOfElements(m) != 0)) {
+        snprintf(what, sizeof what, "%s must be a real double N-by-3 matrix", name);
+        fail_arg(a->command, what);
+    }
+    n = mxGetM(m);
+    xyz = (double *)mxMalloc(3 * n * sizeof(double) + 1);
+    pr = mxGetPr(m);
+    for (k = 0; k < n; ++k) {
+        xyz[3 * k] = pr[k];
+        xyz[3 * k + 1] = pr[n + k];
+        xyz[3 * k + 2] = pr[2 * n + k];
+    }
+    *count = n;
+    return xyz;
+}
+
+static mxArray *points_out(const double *xyz, size_t n) {
+    mxArray *m = mxCreateDoubleMatrix(n, 3, mxREAL);
+    double *pr = mxGetPr(m);
+    size_t k;
+    for (k = 0; k < n; ++k) {
+        pr[k] = xyz[3 * k];
+        pr[n + k] = xyz[3 * k + 1];
+        pr[2 * n + k] = xyz[3 * k + 2];
+    }
+    return m;
+}
+
+static mxArray *row3(const double v[3]) {
+    mxArray *m = mxCreateDoubleMatrix(1, 3, mxREAL);
+    memcpy(mxGetPr(m), v, 3 * sizeof(double));
+    return m;
+}
+
+/* --- option structs: MATLAB struct fields <-> C struct fields, by a table ------------ */
+
+typedef enum { F_DOUBLE, F_INT32, F_UINT32, F_DOUBLE3 } field_type;
+typedef struct {
+    const char *name;
+    size_t offset;
+    field_type type;
+} field_t;
+
+#define FIELD(S, f, t) {#f, offsetof(S, f), t}
+static const field_t frames_fields[] = {
+    FIELD(otf_frames_options, pixel_size_um, F_DOUBLE),
+    FIELD(otf_frames_options, image_px_per_haptic_mm, F_DOUBLE),
+    FIELD(otf_frames_options, display_N_per_pN, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t scene_fields[] = {
+    FIELD(otf_scene_options, spatial_index, F_INT32), {NULL, 0, F_DOUBLE}};
+static const field_t guidance_fields[] = {
+    FIELD(otf_guidance_options, goal_kernel, F_INT32),
+    FIELD(otf_guidance_options, obstacle_kernel, F_INT32),
+    FIELD(otf_guidance_options, alpha_N_per_mm, F_DOUBLE),
+    FIELD(otf_guidance_options, beta_mm2_per_N, F_DOUBLE),
+    FIELD(otf_guidance_options, influence_factor, F_DOUBLE),
+    FIELD(otf_guidance_options, firas_eta_N_mm3, F_DOUBLE),
+    FIELD(otf_guidance_options, fixture_stiffness_N_per_mm, F_DOUBLE),
+    FIELD(otf_guidance_options, fixture_activation_factor, F_DOUBLE),
+    FIELD(otf_guidance_options, damping_N_s_per_mm, F_DOUBLE),
+    FIELD(otf_guidance_options, device_max_damping_N_s_per_mm, F_DOUBLE),
+    FIELD(otf_guidance_options, force_max_N, F_DOUBLE),
+    FIELD(otf_guidance_options, ramp_in_s, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t governor_fields[] = {
+    FIELD(otf_governor_options, max_speed_um_s, F_DOUBLE),
+    FIELD(otf_governor_options, travel_min_um, F_DOUBLE3),
+    FIELD(otf_governor_options, travel_max_um, F_DOUBLE3),
+    FIELD(otf_governor_options, max_dt_s, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t plan_fields[] = {
+    FIELD(otf_plan_options, fallback, F_INT32),
+    FIELD(otf_plan_options, max_step_um, F_DOUBLE),
+    FIELD(otf_plan_options, min_step_um, F_DOUBLE),
+    FIELD(otf_plan_options, goal_tolerance_um, F_DOUBLE),
+    FIELD(otf_plan_options, vertex_spacing_um, F_DOUBLE),
+    FIELD(otf_plan_options, max_iterations, F_UINT32),
+    FIELD(otf_plan_options, astar_cell_um, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+
+/* Overwrites the defaults in *opts with the fields of the struct argument i, if given.
+ * An unknown field name is an error that lists the known ones. */
+static void arg_options(const args_t *a, int i, const field_t *table, void *opts) {
+    const mxArray *s;
+    int f;
+    if (i >= a->nrhs) return;
+    s = arg(a, i);
+    if (!mxIsStruct(s) || mxGetNumberOfElements(s) != 1)
+        fail_arg(a->command, "options must be a scalar struct");
+    for (f = 0; f < mxGetNumberOfFields(s); ++f) {
+        const char *name = mxGetFieldNameByNumber(s, f);
+        const field_t *t;
+        args_t one = {a->command, 1, NULL};
+        const mxArray *value = mxGetFieldByNumber(s, 0, f);
+        char *dst;
+        for (t = table; t->name != NULL && strcmp(t->name, name) != 0; ++t) {}
+        if (t->name == NULL) {
+            char what[600];
+            size_t used = (size_t)snprintf(what, sizeof what, "unknown option '%s'; the options are", name);
+            for (t = table; t->name != NULL && used < sizeof what; ++t)
+                used += (size_t)snprintf(what + used, sizeof what - used, " %s", t->name);
+            fail_arg(a->command, what);
+        }
+        one.prhs = &value;
+        dst = (char *)opts + t->offset;
+        switch (t->type) {
+            case F_DOUBLE: *(double *)dst = arg_double(&one, 0, name); break;
+            case F_INT32: *(int32_t *)dst = (int32_t)arg_integer(&one, 0, name, -2147483648.0, 2147483647.0); break;
+            case F_UINT32: *(uint32_t *)dst = (uint32_t)arg_integer(&one, 0, name, 0, 4294967295.0); break;
+            case F_DOUBLE3: arg_vec3(&one, 0, name, (double *)dst); break;
+        }
+    }
+}
+
+static mxArray *options_out(const field_t *table, const void *opts) {
+    int n = 0, f;
+    const char *names[32];
+    mxArray *s;
+    for (n = 0; table[n].name != NULL; ++n) names[n] = table[n].name;
+    s = mxCreateStructMatrix(1, 1, n, names);
+    for (f = 0; f < n; ++f) {
+        const char *src = (const char *)opts + table[f].offset;
+        mxArray *v;
+        switch (table[f].type) {
+            case F_DOUBLE: v = mxCreateDoubleScalar(*(const double *)src); break;
+            case F_INT32: v = mxCreateDoubleScalar(*(const int32_t *)src); break;
+            case F_UINT32: v = mxCreateDoubleScalar(*(const uint32_t *)src); break;
+            default: v = row3((const double *)src); break;
+        }
+        mxSetFieldByNumber(s, 0, f, v);
+    }
+    return s;
+}
+
+/* --- commands ----------------------------------------------------------------------- */
+
+typedef void (*handler)(const args_t *a, mxArray *out[]);
+
+#define HANDLE(i, K, T) ((T *)find_slot(a->command, arg(a, i), K, "handle")->ptr)
+#define SLOT(i, K) find_slot(a->command, arg(a, i), K, "handle")
+
+static void cmd_version(const args_t *a, mxArray *out[]) {
+    (void)a;
+    out[0] = mxCreateString(otf_version_string());
+}
+
+/* The enum members a caller passes, by their C names without OTF_, from the header itself. */
+static void cmd_constants(const args_t *a, mxArray *out[]) {
+    static const struct { const char *name; int value; } c[] = {
+        {"FRAME_SAMPLE_UM", OTF_FRAME_SAMPLE_UM}, {"FRAME_IMAGE_PX", OTF_FRAME_IMAGE_PX},
+        {"FRAME_HAPTIC_MM", OTF_FRAME_HAPTIC_MM},
+        {"WALL_PARALLEL", OTF_WALL_PARALLEL}, {"WALL_PERPENDICULAR", OTF_WALL_PERPENDICULAR},
+        {"ROLE_ANCHOR", OTF_ROLE_ANCHOR}, {"ROLE_MOBILE", OTF_ROLE_MOBILE},
+        {"ROLE_OBSTACLE", OTF_ROLE_OBSTACLE}, {"ROLE_TRAPPED", OTF_ROLE_TRAPPED},
+        {"INDEX_GRID", OTF_INDEX_GRID}, {"INDEX_NONE", OTF_INDEX_NONE},
+        {"GOAL_PARABOLIC", OTF_GOAL_PARABOLIC}, {"GOAL_CONICAL", OTF_GOAL_CONICAL},
+        {"OBSTACLE_CUBIC", OTF_OBSTACLE_CUBIC}, {"OBSTACLE_FIRAS", OTF_OBSTACLE_FIRAS},
+        {"GUIDANCE_SATURATED", OTF_GUIDANCE_SATURATED},
+        {"GUIDANCE_FIXTURE_ACTIVE", OTF_GUIDANCE_FIXTURE_ACTIVE},
+        {"GUIDANCE_CONTACT", OTF_GUIDANCE_CONTACT}, {"GUIDANCE_ZEROED", OTF_GUIDANCE_ZEROED},
+        {"GOVERNOR_SPEED_LIMITED", OTF_GOVERNOR_SPEED_LIMITED},
+        {"GOVERNOR_TRAVEL_CLAMPED", OTF_GOVERNOR_TRAVEL_CLAMPED},
+        {"GOVERNOR_DT_CLAMPED", OTF_GOVERNOR_DT_CLAMPED},
+        {"PLAN_REACHED", OTF_PLAN_REACHED}, {"PLAN_STALLED", OTF_PLAN_STALLED},
+        {"PLAN_DETOURED", OTF_PLAN_DETOURED}, {"PLAN_STEP_LIMIT", OTF_PLAN_STEP_LIMIT},
+        {"PLAN_FALLBACK_NONE", OTF_PLAN_FALLBACK_NONE}, {"PLAN_FALLBACK_ASTAR", OTF_PLAN_FALLBACK_ASTAR}};
+    const int n = (int)(sizeof c / sizeof c[0]);
+    const char *names[sizeof c / sizeof c[0]];
+    int i;
+    (void)a;
+    for (i = 0; i < n; ++i) names[i] = c[i].name;
+    out[0] = mxCreateStructMatrix(1, 1, n, names);
+    for (i = 0; i < n; ++i) mxSetFieldByNumber(out[0], 0, i, mxCreateDoubleScalar(c[i].value));
+}
+
+static void cmd_strerror(const args_t *a, mxArray *out[]) {
+    out[0] = mxCreateString(otf_strerror((int)arg_integer(a, 0, "status", -2147483648.0, 2147483647.0)));
+}
+
+/* physics: pure functions of scalars */
+static void cmd_physics(const args_t *a, mxArray *out[]) {
+    double v = 0, x0 = arg_double(a, 0, "argument 1");
+    const char *c = a->command;
+    int st;
+    if (strcmp(c, "physics_water_viscosity") == 0) st = otf_physics_water_viscosity(&v, x0);
+    else if (strcmp(c, "physics_stokes_drag") == 0) st = otf_physics_stokes_drag(&v, x0, arg_double(a, 1, "viscosity_pa_s"));
+    else if (strcmp(c, "physics_wall_factor") == 0)
+        st = otf_physics_wall_factor(&v, (int)arg_integer(a, 0, "wall_motion", 0, 1), arg_double(a, 1, "radius_um"), arg_double(a, 2, "height_um"));
+    else if (strcmp(c, "physics_escape_force") == 0)
+        st = otf_physics_escape_force(&v, x0, arg_double(a, 1, "radius_um"), arg_double(a, 2, "viscosity_pa_s"));
+    else
+        st = otf_physics_max_safe_speed(&v, x0, arg_double(a, 1, "radius_um"), arg_double(a, 2, "height_um"));
+    check(st, c, NULL);
+    out[0] = mxCreateDoubleScalar(v);
+}
+
+static void cmd_free(const args_t *a, mxArray *out[]) {
+    static const struct { const char *command; kind_t kind; } frees[] = {
+        {"frames_free", KIND_FRAMES}, {"scene_free", KIND_SCENE},
+        {"guidance_free", KIND_GUIDANCE}, {"governor_free", KIND_GOVERNOR}};
+    size_t k;
+    (void)out;
+    for (k = 0; strcmp(frees[k].command, a->command) != 0; ++k) {}
+    {
+        slot_t *s = find_slot(a->command, arg(a, 0), frees[k].kind, "handle");
+        kinds[s->kind].free_fn(s->ptr);
+        s->ptr = NULL;
+    }
+}
+
+/* frames */
+static void cmd_frames_new(const args_t *a, mxArray *out[]) {
+    otf_frames_options o;
+    otf_frames *f = NULL;
+    check(otf_frames_options_init(&o, sizeof o), a->command, NULL);
+    arg_options(a, 0, frames_fields, &o);
+    check(otf_frames_new(&f, &o), a->command, NULL);
+    out[0] = new_handle(KIND_FRAMES, f);
+}
+
+static void cmd_frames_get_options(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_FRAMES);
+    otf_frames_options o;
+    o.struct_size = sizeof o;
+    check(otf_frames_get_options(&o, (otf_frames *)s->ptr), a->command, s);
+    out[0] = options_out(frames_fields, &o);
+}
+
+static void cmd_frames_scale(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_FRAMES);
+    double v;
+    check(otf_frames_scale(&v, (otf_frames *)s->ptr, (int)arg_integer(a, 1, "from_frame", 0, 2),
+                           (int)arg_integer(a, 2, "to_frame", 0, 2)), a->command, s);
+    out[0] = mxCreateDoubleScalar(v);
+}
+
+static void cmd_frames_convert(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_FRAMES);
+    const int from = (int)arg_integer(a, 1, "from_frame", 0, 2), to = (int)arg_integer(a, 2, "to_frame", 0, 2);
+    size_t n;
+    double *xyz = arg_points(a, 3, "xyz", &n);
+    check(otf_frames_convert(xyz, n, (otf_frames *)s->ptr, from, to, xyz, n), a->command, s);
+    out[0] = points_out(xyz, n);
+    mxFree(xyz);
+}
+
+static void cmd_frames_force(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_FRAMES);
+    const double x = arg_double(a, 1, "force");
+    double v;
+    check(strcmp(a->command, "frames_display_force") == 0
+              ? otf_frames_display_force(&v, (otf_frames *)s->ptr, x)
+              : otf_frames_particle_force(&v, (otf_frames *)s->ptr, x), a->command, s);
+    out[0] = mxCreateDoubleScalar(v);
+}
+
+/* scene */
+static void cmd_scene_new(const args_t *a, mxArray *out[]) {
+    otf_scene_options o;
+    otf_scene *sc = NULL;
+    check(otf_scene_options_init(&o, sizeof o), a->command, NULL);
+    arg_options(a, 0, scene_fields, &o);
+    check(otf_scene_new(&sc, &o), a->command, NULL);
+    out[0] = new_handle(KIND_SCENE, sc);
+}
+
+static int32_t arg_id(const args_t *a, int i) {
+    return (int32_t)arg_integer(a, i, "id", -2147483648.0, 2147483647.0);
+}
+
+static void cmd_scene_edit(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_SCENE);
+    otf_scene *sc = (otf_scene *)s->ptr;
+    const char *c = a->command;
+    double p[3], q[3];
+    int st;
+    (void)out;
+    if (strcmp(c, "scene_add_sphere") == 0) {
+        const int32_t id = arg_id(a, 1), role = (int32_t)arg_integer(a, 2, "role", -2147483648.0, 2147483647.0);
+        arg_vec3(a, 3, "center_um", p);
+        st = otf_scene_add_sphere(sc, id, role, p, arg_double(a, 4, "radius_um"));
+    } else if (strcmp(c, "scene_add_capsule") == 0) {
+        arg_vec3(a, 2, "end_a_um", p);
+        arg_vec3(a, 3, "end_b_um", q);
+        st = otf_scene_add_capsule(sc, arg_id(a, 1), p, q, arg_double(a, 4, "radius_um"));
+    } else if (strcmp(c, "scene_add_box") == 0) {
+        arg_vec3(a, 2, "center_um", p);
+        arg_vec3(a, 3, "half_extent_um", q);
+        st = otf_scene_add_box(sc, arg_id(a, 1), p, q);
+    } else if (strcmp(c, "scene_move") == 0) {
+        arg_vec3(a, 2, "center_um", p);
+        st = otf_scene_move(sc, arg_id(a, 1), p);
+    } else if (strcmp(c, "scene_remove") == 0) {
+        st = otf_scene_remove(sc, arg_id(a, 1));
+    } else if (strcmp(c, "scene_set_trapped") == 0) {
+        st = otf_scene_set_trapped(sc, arg_id(a, 1));
+    } else if (strcmp(c, "scene_set_goal") == 0) {
+        arg_vec3(a, 1, "goal_um", p);
+        st = otf_scene_set_goal(sc, p);
+    } else if (strcmp(c, "scene_set_pattern") == 0) {
+        const mxArray *angles = arg(a, 2);
+        if (!is_real_double(angles) || mxGetNumberOfDimensions(angles) != 2 ||
+            (mxGetM(angles) > 1 && mxGetN(angles) > 1))
+            fail_arg(c, "angles_deg must be a real double vector");
+        st = otf_scene_set_pattern(sc, arg_id(a, 1), mxGetPr(angles), mxGetNumberOfElements(angles));
+    } else if (strcmp(c, "scene_select_site") == 0) {
+        st = otf_scene_select_site(sc, (size_t)arg_integer(a, 1, "index", 0, 4294967295.0));
+    } else {
+        st = otf_scene_commit(sc);
+    }
+    check(st, c, s);
+}
+
+static void cmd_scene_binding_sites(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_SCENE);
+    size_t capacity = 16, n = 0;
+    for (;;) {
+        double *xyz = (double *)mxMalloc(3 * capacity * sizeof(double));
+        const int st = otf_scene_binding_sites(xyz, capacity, &n, (otf_scene *)s->ptr);
+        if (st == OTF_E_CAPACITY && capacity < ((size_t)1 << 24)) {
+            mxFree(xyz);
+            capacity *= 2;
+            continue;
+        }
+        check(st, a->command, s);
+        out[0] = points_out(xyz, n);
+        mxFree(xyz);
+        return;
+    }
+}
+
+static void cmd_scene_contacts(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_SCENE);
+    double c[3];
+    const double r = (arg_vec3(a, 1, "center_um", c), arg_double(a, 2, "radius_um"));
+    size_t capacity = 16, n = 0, k;
+    for (;;) {
+        int32_t *ids = (int32_t *)mxMalloc(capacity * sizeof(int32_t));
+        double *depth = (double *)mxMalloc(capacity * sizeof(double));
+        double *normal = (double *)mxMalloc(3 * capacity * sizeof(double));
+        const int st = otf_scene_contacts(ids, depth, normal, capacity, &n, (otf_scene *)s->ptr, c, r);
+        if (st == OTF_E_CAPACITY && capacity < ((size_t)1 << 24)) {
+            mxFree(ids);
+            mxFree(depth);
+            mxFree(normal);
+            capacity *= 2;
+            continue;
+        }
+        check(st, a->command, s);
+        out[0] = mxCreateDoubleMatrix(n, 1, mxREAL);
+        out[1] = mxCreateDoubleMatrix(n, 1, mxREAL);
+        for (k = 0; k < n; ++k) {
+            mxGetPr(out[0])[k] = ids[k];
+            mxGetPr(out[1])[k] = depth[k];
+        }
+        out[2] = points_out(normal, n);
+        mxFree(ids);
+        mxFree(depth);
+        mxFree(normal);
+        return;
+    }
+}
+
+/* guidance */
+static void cmd_guidance_new(const args_t *a, mxArray *out[]) {
+    otf_scene *sc = HANDLE(0, KIND_SCENE, otf_scene);
+    otf_frames *fr = HANDLE(1, KIND_FRAMES, otf_frames);
+    otf_guidance_options o;
+    otf_guidance *g = NULL;
+    check(otf_guidance_options_init(&o, sizeof o), a->command, NULL);
+    arg_options(a, 2, guidance_fields, &o);
+    check(otf_guidance_new(&g, sc, fr, &o), a->command, NULL);
+    out[0] = new_handle(KIND_GUIDANCE, g);
+}
+
+static void cmd_guidance_get_options(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_GUIDANCE);
+    otf_guidance_options o;
+    o.struct_size = sizeof o;
+    check(otf_guidance_get_options(&o, (otf_guidance *)s->ptr), a->command, s);
+    out[0] = options_out(guidance_fields, &o);
+}
+
+static void cmd_guidance_clutch(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_GUIDANCE);
+    (void)out;
+    check(strcmp(a->command, "guidance_engage") == 0
+              ? otf_guidance_engage((otf_guidance *)s->ptr, arg_double(a, 1, "time_s"))
+              : otf_guidance_disengage((otf_guidance *)s->ptr), a->command, s);
+}
+
+static void cmd_guidance_evaluate(const args_t *a, mxArray *out[]) {
+    static const char *names[] = {"total_N", "field_N", "fixture_N", "drag_N", "potential_N_mm",
+                                  "ramp", "unsaturated_N", "flags"};
+    slot_t *s = SLOT(0, KIND_GUIDANCE);
+    double p[3], v[3];
+    otf_guidance_forces f;
+    mxArray *r;
+    arg_vec3(a, 1, "trapped_um", p);
+    arg_vec3(a, 2, "stylus_velocity_mm_s", v);
+    f.struct_size = sizeof f;
+    check(otf_guidance_evaluate(&f, (otf_guidance *)s->ptr, p, v, arg_double(a, 3, "time_s")), a->command, s);
+    r = mxCreateStructMatrix(1, 1, 8, names);
+    mxSetField(r, 0, "total_N", row3(f.total_N));
+    mxSetField(r, 0, "field_N", row3(f.field_N));
+    mxSetField(r, 0, "fixture_N", row3(f.fixture_N));
+    mxSetField(r, 0, "drag_N", row3(f.drag_N));
+    mxSetField(r, 0, "potential_N_mm", mxCreateDoubleScalar(f.potential_N_mm));
+    mxSetField(r, 0, "ramp", mxCreateDoubleScalar(f.ramp));
+    mxSetField(r, 0, "unsaturated_N", mxCreateDoubleScalar(f.unsaturated_N));
+    mxSetField(r, 0, "flags", mxCreateDoubleScalar(f.flags));
+    out[0] = r;
+}
+
+/* The field at N points (one point is a 1-by-3 matrix): forces N-by-3, potentials N-by-1. */
+static void cmd_guidance_field(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_GUIDANCE);
+    size_t n, k;
+    double *xyz = arg_points(a, 1, "points_um", &n);
+    double *force = (double *)mxMalloc(3 * n * sizeof(double) + 1);
+    out[1] = mxCreateDoubleMatrix(n, 1, mxREAL);
+    for (k = 0; k < n; ++k)
+        check(otf_guidance_field(force + 3 * k, mxGetPr(out[1]) + k, (otf_guidance *)s->ptr, xyz + 3 * k),
+              a->command, s);
+    out[0] = points_out(force, n);
+    mxFree(force);
+    mxFree(xyz);
+}
+
+static void cmd_guidance_damping(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_GUIDANCE);
+    double v;
+    check(otf_guidance_damping(&v, (otf_guidance *)s->ptr), a->command, s);
+    out[0] = mxCreateDoubleScalar(v);
+}
+
+/* governor */
+static void cmd_governor_new(const args_t *a, mxArray *out[]) {
+    otf_governor_options o;
+    otf_governor *g = NULL;
+    double start[3];
+    arg_vec3(a, 0, "start_um", start);
+    check(otf_governor_options_init(&o, sizeof o), a->command, NULL);
+    arg_options(a, 1, governor_fields, &o);
+    check(otf_governor_new(&g, start, &o), a->command, NULL);
+    out[0] = new_handle(KIND_GOVERNOR, g);
+}
+
+static void cmd_governor_step(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_GOVERNOR);
+    double t[3], stage[3];
+    uint32_t flags;
+    arg_vec3(a, 1, "target_um", t);
+    check(otf_governor_step(stage, &flags, (otf_governor *)s->ptr, t, arg_double(a, 2, "dt_s")), a->command, s);
+    out[0] = row3(stage);
+    out[1] = mxCreateDoubleScalar(flags);
+}
+
+static void cmd_governor_position(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_GOVERNOR);
+    double p[3];
+    if (strcmp(a->command, "governor_reset") == 0) {
+        arg_vec3(a, 1, "position_um", p);
+        check(otf_governor_reset((otf_governor *)s->ptr, p), a->command, s);
+        return;
+    }
+    check(otf_governor_position(p, (otf_governor *)s->ptr), a->command, s);
+    out[0] = row3(p);
+}
+
+/* planner */
+static void cmd_plan_path(const args_t *a, mxArray *out[]) {
+    static const char *names[] = {"points_um", "outcome", "iterations", "length_um", "end_um"};
+    slot_t *s = SLOT(0, KIND_GUIDANCE);
+    double start[3];
+    otf_plan_options o;
+    otf_plan_result r;
+    size_t capacity = 1024;
+    arg_vec3(a, 1, "start_um", start);
+    check(otf_plan_options_init(&o, sizeof o), a->command, NULL);
+    arg_options(a, 2, plan_fields, &o);
+    for (;;) {
+        double *xyz = (double *)mxMalloc(3 * capacity * sizeof(double));
+        int st;
+        r.struct_size = sizeof r;
+        st = otf_plan_path(xyz, capacity, &r, (otf_guidance *)s->ptr, start, &o);
+        if (st == OTF_E_CAPACITY && capacity < ((size_t)1 << 24)) {
+            mxFree(xyz);
+            capacity *= 2;
+            continue;
+        }
+        check(st, a->command, s);
+        out[0] = mxCreateStructMatrix(1, 1, 5, names);
+        mxSetField(out[0], 0, "points_um", points_out(xyz, r.vertex_count));
+        mxSetField(out[0], 0, "outcome", mxCreateDoubleScalar(r.outcome));
+        mxSetField(out[0], 0, "iterations", mxCreateDoubleScalar(r.iterations));
+        mxSetField(out[0], 0, "length_um", mxCreateDoubleScalar(r.length_um));
+        mxSetField(out[0], 0, "end_um", row3(r.end_um));
+        mxFree(xyz);
+        return;
+    }
+}
+
+/* name, handler, fewest and most inputs after the command, outputs */
+static const struct command {
+    const char *name;
+    handler fn;
+    int min_in, max_in, outs;
+} commands[] = {
+    {"version", cmd_version, 0, 0, 1},
+    {"strerror", cmd_strerror, 1, 1, 1},
+    {"constants", cmd_constants, 0, 0, 1},
+    {"physics_water_viscosity", cmd_physics, 1, 1, 1},
+    {"physics_stokes_drag", cmd_physics, 2, 2, 1},
+    {"physics_wall_factor", cmd_physics, 3, 3, 1},
+    {"physics_escape_force", cmd_physics, 3, 3, 1},
+    {"physics_max_safe_speed", cmd_physics, 3, 3, 1},
+    {"frames_new", cmd_frames_new, 0, 1, 1},
+    {"frames_free", cmd_free, 1, 1, 0},
+    {"frames_get_options", cmd_frames_get_options, 1, 1, 1},
+    {"frames_scale", cmd_frames_scale, 3, 3, 1},
+    {"frames_convert", cmd_frames_convert, 4, 4, 1},
+    {"frames_display_force", cmd_frames_force, 2, 2, 1},
+    {"frames_particle_force", cmd_frames_force, 2, 2, 1},
+    {"scene_new", cmd_scene_new, 0, 1, 1},
+    {"scene_free", cmd_free, 1, 1, 0},
+    {"scene_add_sphere", cmd_scene_edit, 5, 5, 0},
+    {"scene_add_capsule", cmd_scene_edit, 5, 5, 0},
+    {"scene_add_box", cmd_scene_edit, 4, 4, 0},
+    {"scene_move", cmd_scene_edit, 3, 3, 0},
+    {"scene_remove", cmd_scene_edit, 2, 2, 0},
+    {"scene_set_trapped", cmd_scene_edit, 2, 2, 0},
+    {"scene_set_goal", cmd_scene_edit, 2, 2, 0},
+    {"scene_set_pattern", cmd_scene_edit, 3, 3, 0},
+    {"scene_select_site", cmd_scene_edit, 2, 2, 0},
+    {"scene_commit", cmd_scene_edit, 1, 1, 0},
+    {"scene_binding_sites", cmd_scene_binding_sites, 1, 1, 1},
+    {"scene_contacts", cmd_scene_contacts, 3, 3, 3},
+    {"guidance_new", cmd_guidance_new, 2, 3, 1},
+    {"guidance_free", cmd_free, 1, 1, 0},
+    {"guidance_get_options", cmd_guidance_get_options, 1, 1, 1},
+    {"guidance_engage", cmd_guidance_clutch, 2, 2, 0},
+    {"guidance_disengage", cmd_guidance_clutch, 1, 1, 0},
+    {"guidance_evaluate", cmd_guidance_evaluate, 4, 4, 1},
+    {"guidance_field", cmd_guidance_field, 2, 2, 2},
+    {"guidance_damping", cmd_guidance_damping, 1, 1, 1},
+    {"governor_new", cmd_governor_new, 1, 2, 1},
+    {"governor_free", cmd_free, 1, 1, 0},
+    {"governor_step", cmd_governor_step, 3, 3, 2},
+    {"governor_reset", cmd_governor_position, 2, 2, 0},
+    {"governor_position", cmd_governor_position, 1, 1, 1},
+    {"plan_path", cmd_plan_path, 2, 3, 1},
+};
+
+void mexFunction(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
+    char name[64];
+    size_t k;
+    args_t a;
+    mxArray *out[4] = {NULL, NULL, NULL, NULL};
+    int i;
+    if (!at_exit_registered) {
+        mexAtExit(free_all);
+        at_exit_registered = 1;
+    }
+    if (nrhs < 1 || !mxIsChar(prhs[0]) || mxGetString(prhs[0], name, sizeof name) != 0)
+        mexErrMsgIdAndTxt("otforce:bad_command", "otforce_mex: the first argument must be a command name");
+    for (k = 0; k < sizeof commands / sizeof commands[0] && strcmp(commands[k].name, name) != 0; ++k) {}
+    if (k == sizeof commands / sizeof commands[0])
+        mexErrMsgIdAndTxt("otforce:bad_command", "otforce_mex: unknown command '%s'", name);
+    a.command = commands[k].name;
+    a.nrhs = nrhs - 1;
+    a.prhs = prhs + 1;
+    if (a.nrhs < commands[k].min_in || a.nrhs > commands[k].max_in)
+        mexErrMsgIdAndTxt("otforce:bad_argument", "otforce_mex('%s'): takes %d to %d arguments, not %d",
+                          a.command, commands[k].min_in, commands[k].max_in, a.nrhs);
+    if (nlhs > commands[k].outs && !(nlhs == 1 && commands[k].outs == 0))
+        mexErrMsgIdAndTxt("otforce:bad_argument", "otforce_mex('%s'): gives %d outputs, not %d",
+                          a.command, commands[k].outs, nlhs);
+    commands[k].fn(&a, out);
+    for (i = 0; i < commands[k].outs; ++i) {
+        if (i < nlhs || (i == 0 && nlhs == 0)) plhs[i] = out[i];
+        else if (out[i] != NULL) mxDestroyArray(out[i]);
+    }
+}
