@@ -101,3 +101,14 @@ otf_check_test(test_vectors unit unit/test_vectors.c)
 target_link_libraries(test_vectors PRIVATE PkgConfig::CJSON)
 target_compile_definitions(test_vectors PRIVATE
   OTF_VECTORS_JSON="${CMAKE_CURRENT_SOURCE_DIR}/data/vectors.json")
+
+# The umbrella header stays loadable by MATLAB's loadlibrary; the self-test shows that each
+# rule catches a header that breaks it.
+add_test(NAME abi.loadlibrary
+         COMMAND ${OTF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/abi/loadlibrary_lint.py
+                 ${CMAKE_C_COMPILER} ${OTF_PUBLIC_INCLUDE} ${OTF_GENERATED_INCLUDE})
+add_test(NAME abi.loadlibrary_self_test
+         COMMAND ${OTF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/abi/loadlibrary_lint.py
+                 ${CMAKE_C_COMPILER} --self-test)
+set_tests_properties(abi.loadlibrary abi.loadlibrary_self_test PROPERTIES LABELS abi)
+otf_check_test(test_labview_loop unit unit/test_labview_loop.c)
