@@ -14,3 +14,10 @@ add_test(NAME python.example
                  --output ${CMAKE_CURRENT_BINARY_DIR}/force_map.png)
 set_tests_properties(python.pytest python.example PROPERTIES
                      LABELS python ENVIRONMENT "${OTF_PYTEST_ENV}")
+
+# pip install into a fresh venv, against the library installed in a scratch prefix.
+list(FILTER OTF_BINDING_ENV EXCLUDE REGEX "^OTFORCE_LIBRARY=")
+add_test(NAME install.python
+         COMMAND sh ${PROJECT_SOURCE_DIR}/tests/install/python.sh ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install-work ${OTF_PYTHON})
+set_tests_properties(install.python PROPERTIES LABELS install ENVIRONMENT "${OTF_BINDING_ENV}")

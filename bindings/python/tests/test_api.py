@@ -1,5 +1,6 @@
 """Behaviour of the bindings themselves: errors carry the status and the per-handle
 message, arrays are checked, handles close once, options are checked by name."""
+import ctypes
 import gc
 import threading
 
@@ -191,3 +192,36 @@ def test_handles_per_thread():
     assert not errors
     s.close()
     f.close()
+
+
+def test_each_handle_is_freed_exactly_once(monkeypatch):
+    """close(), the with block and garbage collection each free a handle once, whatever
+    order they come in: no leak and no double free."""
+    freed = []
+    real = otforce.Scene._free
+    monkeypatch.setattr(otforce.Scene, "_free",
+                        staticmethod(lambda ptr: (freed.append(ctypes.addressof(ptr.contents)),
+                                                  real(ptr))))
+    s = otforce.Scene()
+    del s
+    gc.collect()
+    assert len(freed) == 1
+    s = otforce.Scene()
+    s.close()
+    s.close()
+    del s
+    gc.collect()
+    assert len(freed) == 2
+    with otforce.Scene() as s:
+        pass
+    s.close()
+    del s
+    gc.collect()
+    assert len(freed) == 3 and len(set(freed)) <= 3
+    failed = []
+    try:
+        otforce.Scene(spatial_index=7)   # refused by the library: nothing to free
+    except otforce.OtfError as e:
+        failed.append(e.status)
+    gc.collect()
+    assert failed == [otforce.Status.E_INVALID_ARG] and len(freed) == 3
