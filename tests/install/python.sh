@@ -11,7 +11,9 @@ prefix="$work/prefix"
 cmake --install "$build_dir" --prefix "$prefix" > "$work/install.log"
 pc=$(dirname "$(find "$prefix" -name otforce.pc | head -n 1)")
 
-"$python" -m venv --system-site-packages "$work/venv"
+# The Debian pip (python3-pip) serves the venv through its system site packages: making
+# the venv without its own pip takes 0.2 s instead of 7.
+"$python" -m venv --system-site-packages --without-pip "$work/venv"
 "$work/venv/bin/python" -m pip install -q --no-index --no-build-isolation --no-deps \
   "$package" > "$work/pip.log" 2>&1 || { cat "$work/pip.log"; exit 1; }
 
