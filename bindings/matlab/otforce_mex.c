@@ -21,6 +21,7 @@
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 
 #include "mex.h"
 #include "otforce/otforce.h"
@@ -74,7 +75,7 @@ enum { SLOTS = 4096 };
 typedef struct {
     void *ptr;          /* NULL when free */
     kind_t kind;
-    uint32_t generation;
+    uint64_t generation;
 } slot_t;
 static slot_t slots[SLOTS];
 static int at_exit_registered;
@@ -88,7 +89,17 @@ static void free_all(void) {
         }
 }
 
-/* id = generation * SLOTS + slot + 1: exact in a double up to 2^53. */
+/* id = generation * SLOTS + slot + 1, exact in a double (below 2^53). Generations start
+ * from a 21-bit base drawn from the clock and the address the MEX file was loaded at, so
+ * an id kept from before a "clear otforce_mex" practically never names a handle made
+ * after it (a chance of about 1 in 2 million per reload). */
+static void start_generations(void) {
+    const uint64_t mix = (uint64_t)time(NULL) ^ ((uint64_t)(uintptr_t)slots >> 12) * 2654435761u;
+    const uint64_t base = (mix & 0x1FFFFF) << 20;
+    int i;
+    for (i = 0; i < SLOTS; ++i) slots[i].generation = base;
+}
+
 static mxArray *new_handle(kind_t kind, void *ptr) {
     int i;
     for (i = 0; i < SLOTS && slots[i].ptr != NULL; ++i) {}
@@ -752,6 +763,7 @@ void mexFunction(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
     int i;
     if (!at_exit_registered) {
         mexAtExit(free_all);
+        start_generations();
         at_exit_registered = 1;
     }
     if (nrhs < 1 || !mxIsChar(prhs[0]) || mxGetString(prhs[0], name, sizeof name) != 0)

@@ -155,6 +155,10 @@ otforce.scene_free(s2); otforce.frames_free(f);
 [F, ~] = otforce.field(g, [1 0 0]);
 assert(F(1) > 0);
 otforce.guidance_free(g);
+% Clearing the MEX file frees every open handle; their ids stay dead afterwards.
+kept = otforce.scene_new();
+clear otforce_mex
+expect_error(@() otforce.commit(kept), 'otforce:bad_argument', 'not an open otforce handle');
 % Thousands of handles made and freed: the table does not fill up.
 for k = 1:5000
   otforce.frames_free(otforce.frames_new());

@@ -54,6 +54,14 @@ def test_handle_error_is_the_handles_message():
         s.add_sphere(1, otforce.Role.ANCHOR, [0, 0, 0], 1.0)
         with pytest.raises(otforce.OtfError, match="duplicate|already|unique") as e:
             s.add_sphere(1, otforce.Role.ANCHOR, [5, 0, 0], 1.0)
+        scene_message = e.value.message
+        # A later failure elsewhere replaces this thread's message, not the scene's copy,
+        # and the binding reads the copy.
+        with pytest.raises(otforce.OtfError):
+            physics.water_viscosity(500.0)
+        with pytest.raises(otforce.OtfError) as again:
+            otforce._library.check(otforce.Status.E_INVALID_ARG, "otf_scene_add_sphere", s)
+        assert again.value.message == scene_message
 
 
 def test_guidance_needs_a_trapped_sphere():

@@ -88,3 +88,14 @@ def test_version_check():
     _library.check_version("0.1.7")
     with pytest.raises(otforce.VersionMismatchError, match="needs libotforce 0.2.x"):
         _library.check_version("0.2.0")
+
+
+def test_package_version_is_the_projects():
+    """pyproject.toml, the package and the C headers carry one version."""
+    import re
+    import pathlib
+    version_h = pathlib.Path(GENERATED, "otforce", "version.h").read_text()
+    c_version = re.search(r'OTF_VERSION_STRING\s+"([^"]+)"', version_h).group(1)
+    pyproject = (pathlib.Path(__file__).parents[1] / "pyproject.toml").read_text()
+    assert otforce.__version__ == c_version
+    assert f'version = "{c_version}"' in pyproject

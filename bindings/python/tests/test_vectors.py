@@ -65,3 +65,14 @@ def test_fixture(vectors):
             assert close_to(f.total_N, c["total_N"], tol)
             active = bool(f.flags & otforce.GuidanceFlag.FIXTURE_ACTIVE)
             assert active == any(x != 0 for x in c["fixture_N"])
+
+
+def test_vectors_file_is_what_the_generator_writes(vectors):
+    """vectors.json is exactly the output of make_vectors.py: nobody edited a number."""
+    import json
+    import subprocess
+    import sys
+    from conftest import SOURCE
+    out = subprocess.run([sys.executable, str(SOURCE / "tests" / "data" / "make_vectors.py")],
+                         capture_output=True, text=True, check=True, timeout=60).stdout
+    assert json.loads(out) == vectors
