@@ -328,3 +328,23 @@ otf_tool_test(haptic_help 0 "^usage: otf-haptic" ${HAPTIC} --help)
 # The drivers benchmark runs end to end (its figures are for reading, not asserting).
 otf_tool_test(bench_drivers 0 "\"mode\": \"stream thread [^}]*\"targets_superseded\": [0-9]+"
               $<TARGET_FILE:otf-bench-drivers> $<TARGET_FILE:otf-emu> --seconds 0.2)
+
+# The struct-free tick for LabVIEW, and the shared test vectors (also read by Python and
+# Octave below).
+otf_check_test(test_guidance_flat unit unit/test_guidance_flat.c)
+pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+otf_check_test(test_vectors unit unit/test_vectors.c)
+target_link_libraries(test_vectors PRIVATE PkgConfig::CJSON)
+target_compile_definitions(test_vectors PRIVATE
+  OTF_VECTORS_JSON="${CMAKE_CURRENT_SOURCE_DIR}/data/vectors.json")
+
+# The umbrella header stays loadable by MATLAB's loadlibrary; the self-test shows that each
+# rule catches a header that breaks it.
+add_test(NAME abi.loadlibrary
+         COMMAND ${OTF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/abi/loadlibrary_lint.py
+                 ${CMAKE_C_COMPILER} ${OTF_PUBLIC_INCLUDE} ${OTF_GENERATED_INCLUDE})
+add_test(NAME abi.loadlibrary_self_test
+         COMMAND ${OTF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/abi/loadlibrary_lint.py
+                 ${CMAKE_C_COMPILER} --self-test)
+set_tests_properties(abi.loadlibrary abi.loadlibrary_self_test PROPERTIES LABELS abi)
+otf_check_test(test_labview_loop unit unit/test_labview_loop.c)
