@@ -1,4 +1,9 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# OpenCV for the vision module, inside the library only. Debian's -dev packages of the
+# modules ship no CMake package, so find the headers and libraries directly.
+find_path(OTF_OPENCV_INCLUDE opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+find_library(OTF_OPENCV_CORE opencv_core REQUIRED)
+find_library(OTF_OPENCV_IMGPROC opencv_imgproc REQUIRED)
 
 configure_file(include/otforce/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/include/otforce/version.h @ONLY)
@@ -7,9 +12,18 @@ add_library(otforce SHARED
   src/core/error.cpp
   src/frames/frames.cpp
   src/physics/hydrodynamics.cpp
+  src/vision/assignment.cpp
+  src/vision/classify.cpp
+  src/vision/detect.cpp
+  src/vision/fit.cpp
+  src/vision/frame.cpp
+  src/vision/model.cpp
+  src/vision/render.cpp
+  src/vision/track.cpp
   src/capi/common.cpp
   src/capi/frames.cpp
-  src/capi/physics.cpp)
+  src/capi/physics.cpp
+  src/capi/vision.cpp)
 add_library(otforce::otforce ALIAS otforce)
 
 target_include_directories(otforce
@@ -19,7 +33,8 @@ target_include_directories(otforce
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE src)
 target_compile_definitions(otforce PRIVATE OTF_BUILDING)
-target_link_libraries(otforce PRIVATE Eigen3::Eigen)
+target_include_directories(otforce SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
+target_link_libraries(otforce PRIVATE Eigen3::Eigen ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_CORE})
 
 set(OTF_VERSION_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/otforce.map)
 target_link_options(otforce PRIVATE

@@ -80,3 +80,9 @@ otf_tool_test(calibrate_hot_water 3 "0 to 100 C" ${CALIBRATE} viscosity --temper
 otf_tool_test(calibrate_nan 3 "must be finite" ${CALIBRATE} viscosity --temperature-c nan)
 otf_tool_test(calibrate_negative_radius 3 "radius_um is -1" ${CALIBRATE} limits --radius-um -1)
 otf_tool_test(calibrate_bad_pixel 3 "pixel_size_um is 0" ${CALIBRATE} limits --pixel-size-um 0)
+
+# The vision benchmark: not part of the default run (label bench, excluded by the test
+# presets); `cmake --build --preset default --target bench` runs it at SNR 5, 20 and 100.
+add_executable(bench_vision bench/bench_vision.c)
+target_include_directories(bench_vision PRIVATE support)
+target_link_libraries(bench_vision PRIVATE otforce::otforce m)

@@ -8,5 +8,6 @@
 #include "otforce/common.h"
 #include "otforce/frames.h"
 #include "otforce/physics.h"
+#include "otforce/vision.h"
 
 #endif /* OTFORCE_OTFORCE_H */

@@ -1,0 +1,211 @@
+/*
+ * otforce/vision.h - microspheres from camera frames: detection, sub-pixel refinement,
+ * classification and tracking, plus the synthetic camera the tests and the simulated rig
+ * use (SPEC sections 1 and 9; paper section 4 and Fig. 3: snapshot, threshold, contours,
+ * centre, radius and an ID for each sphere).
+ *
+ * Coordinates: the centre of the top-left pixel is (x, y) = (0, 0), as in OpenCV and
+ * trackpy; x grows along a row (to the right), y down the rows. Pixel (column i, row j)
+ * covers [i - 0.5, i + 0.5] x [j - 0.5, j + 0.5]. Micrometres are pixels times
+ * pixel_size_um, with the same origin.
+ *
+ * Frames: one grayscale frame in a caller buffer, described by width and height in pixels,
+ * stride_bytes (bytes from the start of one row to the next, at least width times the
+ * bytes per pixel) and an otf_pixel_format. 16-bit pixels are in native byte order.
+ * Spheres are bright on a darker background (as after the paper's threshold). The library
+ * never keeps a pointer into a caller's frame.
+ *
+ * Model: a sphere images as a uniform disc of radius radius_px blurred by a Gaussian PSF
+ * of standard deviation psf_sigma_px, over a locally constant background. Detection
+ * thresholds a smoothed copy, splits touching spheres with a distance transform, then fits
+ * the model to the pixels by least squares, jointly for spheres whose images overlap.
+ *
+ * Records: otf_sphere and otf_track are records in caller arrays. Each call that reads or
+ * writes them takes the record size the caller was compiled with (pass sizeof(otf_sphere)),
+ * under the same rules as option structs: older, smaller records get only the fields they
+ * have; newer, larger ones get their unknown fields zeroed on output and must hold zeros
+ * there on input.
+ *
+ * Thread safety: an otf_vision or otf_tracker handle may be used by one thread at a time
+ * (calls change it); different handles are independent. otf_vision_render is pure.
+ */
+#ifndef OTFORCE_VISION_H
+#define OTFORCE_VISION_H
+
+#include "otforce/common.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum otf_pixel_format {
+    OTF_PIXEL_GRAY8 = 8,  /* uint8_t per pixel */
+    OTF_PIXEL_GRAY16 = 16 /* uint16_t per pixel, native byte order */
+} otf_pixel_format;
+
+typedef enum otf_sphere_kind {
+    OTF_SPHERE_UNKNOWN = 0, /* the evidence does not decide */
+    OTF_SPHERE_ANCHOR = 1,  /* fluorescent, stuck to the coverslip (SPEC section 1) */
+    OTF_SPHERE_MOBILE = 2   /* non-fluorescent, free to be trapped */
+} otf_sphere_kind;
+
+typedef enum otf_threshold_policy {
+    OTF_THRESHOLD_AUTO = 0, /* background + 5 noise standard deviations of the smoothed frame */
+    OTF_THRESHOLD_FIXED = 1 /* the pixel value in otf_vision_options.threshold */
+} otf_threshold_policy;
+
+typedef enum otf_classify_channel {
+    OTF_CLASSIFY_INTENSITY = 0,    /* from the brightness statistics of the detection frame */
+    OTF_CLASSIFY_FLUORESCENCE = 1, /* only from a fluorescence frame (otf_vision_classify) */
+    OTF_CLASSIFY_NONE = 2          /* every sphere is OTF_SPHERE_UNKNOWN */
+} otf_classify_channel;
+
+/* Append-only; see common.h for the struct_size rules. */
+typedef struct otf_vision_options {
+    uint32_t struct_size;
+    int32_t threshold_policy;   /* otf_threshold_policy; default OTF_THRESHOLD_AUTO */
+    double pixel_size_um;       /* default 0.200 (SPEC section 2) */
+    double min_radius_px;       /* smallest sphere radius to report; default 5 */
+    double max_radius_px;       /* largest; default 15 (3-4 um spheres are 7.5-10 px) */
+    double threshold;           /* pixel value for OTF_THRESHOLD_FIXED; unused otherwise */
+    int32_t classify_channel;   /* otf_classify_channel; default OTF_CLASSIFY_INTENSITY */
+    int32_t reserved0;          /* zero */
+    double class_contrast;      /* the brightness ratio that separates anchors from mobile
+                                   spheres; default 1.4 */
+} otf_vision_options;
+
+/* One sphere: a detection, or a sphere of a scene to render. Append-only record. */
+typedef struct otf_sphere {
+    uint32_t struct_size;
+    int32_t id;           /* 1, 2, ... in the order of the frame's rows; renderer: ignored */
+    int32_t kind;         /* otf_sphere_kind */
+    int32_t neighbours;   /* spheres fitted jointly with this one (touching or close) */
+    double x_px, y_px;    /* centre */
+    double radius_px;     /* radius of the disc before blurring */
+    double x_um, y_um;    /* centre, pixel_size_um per pixel */
+    double radius_um;
+    double amplitude;     /* plateau height above background, pixel values */
+    double intensity;     /* background-subtracted integral: amplitude * pi * radius_px^2 */
+    double background;    /* local background, pixel values */
+    double psf_sigma_px;  /* fitted blur */
+    double sigma_px;      /* 1-s.d. uncertainty of each centre coordinate, from the fit */
+    double sigma_radius_px; /* 1-s.d. uncertainty of radius_px */
+} otf_sphere;
+
+typedef struct otf_vision otf_vision;
+
+OTF_API int otf_vision_options_init(otf_vision_options *opts, uint32_t struct_size);
+
+/* Makes a detector; opts may be NULL for the defaults. The radius range must satisfy
+ * 1 <= min_radius_px <= max_radius_px <= 200; class_contrast must exceed 1. */
+OTF_API int otf_vision_new(otf_vision **out, const otf_vision_options *opts);
+
+OTF_API void otf_vision_free(otf_vision *vision);
+
+OTF_API int otf_vision_get_options(otf_vision_options *opts, const otf_vision *vision);
+
+/* Detects and refines the spheres of one frame, keeps them in the handle (replacing the
+ * last frame's) and writes their number. width and height must be 1 to 65536; a frame
+ * with no sphere gives 0. Classifies them according to classify_channel. */
+OTF_API int otf_vision_detect(size_t *out_count, otf_vision *vision, const void *pixels,
+                              int32_t width, int32_t height, size_t stride_bytes,
+                              int32_t pixel_format);
+
+/* Reclassifies the spheres of the last detection from a fluorescence frame of the same
+ * size: a sphere that glows above the frame's background is an anchor, one that does not
+ * is mobile, and one in between is unknown. */
+OTF_API int otf_vision_classify(otf_vision *vision, const void *pixels, int32_t width,
+                                int32_t height, size_t stride_bytes, int32_t pixel_format);
+
+/* Copies the last detection's spheres, sorted by id. out_capacity (in records) must be at
+ * least the count otf_vision_detect returned. */
+OTF_API int otf_vision_spheres(otf_sphere *out, size_t out_capacity, const otf_vision *vision,
+                               uint32_t sphere_size);
+
+OTF_API int otf_vision_last_error_copy(char *buf, size_t buf_len, const otf_vision *vision);
+
+/* The synthetic camera. Append-only; see common.h for the struct_size rules. */
+typedef struct otf_render_options {
+    uint32_t struct_size;
+    int32_t pixel_format;      /* otf_pixel_format; default OTF_PIXEL_GRAY16 */
+    double snr;                /* signal-to-noise ratio of a mobile sphere: plateau height
+                                  over the background's noise s.d., sqrt(background_e +
+                                  read_noise_e^2); default 20 */
+    double background_e;       /* background offset, photoelectrons per pixel; default 100 */
+    double read_noise_e;       /* Gaussian read noise s.d., electrons; default 5 */
+    double gain_adu_per_e;     /* pixel values per electron; 0 (default) picks the largest
+                                  gain up to 1 that keeps the brightest sphere below 80 % of
+                                  full scale */
+    double psf_sigma_px;       /* Gaussian PSF s.d.; default 1.0 */
+    double anchor_brightness;  /* anchor plateau over a mobile sphere's; default 2.0 */
+    uint64_t seed;             /* noise seed; the same seed gives the same frame; default 1 */
+    int32_t noise;             /* 1 (default): Poisson shot noise and read noise; 0: the
+                                  expected frame, quantised */
+    int32_t reserved0;         /* zero */
+} otf_render_options;
+
+OTF_API int otf_render_options_init(otf_render_options *opts, uint32_t struct_size);
+
+/* Renders count spheres (x_px, y_px, radius_px and kind of each; an unknown sphere renders
+ * as a mobile one) into a frame in out_pixels, which holds out_capacity_bytes and is
+ * described by width, height and stride_bytes. Each pixel integrates the blurred disc
+ * over its area. opts may be NULL for the defaults. */
+OTF_API int otf_vision_render(void *out_pixels, size_t out_capacity_bytes, int32_t width,
+                              int32_t height, size_t stride_bytes,
+                              const otf_render_options *opts, const otf_sphere *spheres,
+                              size_t count, uint32_t sphere_size);
+
+/* Tracking: detections linked over frames into tracks with stable ids. */
+typedef struct otf_tracker_options {
+    uint32_t struct_size;
+    int32_t max_missed_frames; /* a track survives this many frames without a detection;
+                                  default 5 */
+    double max_step_px;        /* largest move from the predicted position per frame;
+                                  default 6 */
+    double trap_capture_px;    /* a track this close to the beam is the trapped sphere;
+                                  default 3 */
+} otf_tracker_options;
+
+/* One track. Append-only record. */
+typedef struct otf_track {
+    uint32_t struct_size;
+    int32_t id;              /* stable: 1, 2, ... in order of first sight, never reused */
+    int32_t kind;            /* otf_sphere_kind: the kind seen most often */
+    int32_t trapped;         /* 1 for the sphere held by the beam, else 0 */
+    int32_t frames_seen;     /* frames with a detection */
+    int32_t frames_missed;   /* consecutive frames without one, up to now */
+    int32_t detection;       /* index of this frame's detection in the update's array, or -1 */
+    int32_t reserved0;
+    double x_px, y_px;       /* last position (predicted while missed; the beam's if trapped) */
+    double radius_px;
+    double vx_px_per_frame, vy_px_per_frame;
+} otf_track;
+
+typedef struct otf_tracker otf_tracker;
+
+OTF_API int otf_tracker_options_init(otf_tracker_options *opts, uint32_t struct_size);
+OTF_API int otf_tracker_new(otf_tracker **out, const otf_tracker_options *opts);
+OTF_API void otf_tracker_free(otf_tracker *tracker);
+
+/* Adds one frame's detections and writes the number of live tracks. beam_on is 1 when the
+ * trap holds a sphere at (beam_x_px, beam_y_px), else 0 (the beam position is then
+ * ignored). The trapped sphere moves with the beam, not with the stage, so its track
+ * follows the beam and is kept while the beam is on, even when it is not detected. */
+OTF_API int otf_tracker_update(size_t *out_track_count, otf_tracker *tracker,
+                               const otf_sphere *spheres, size_t count, uint32_t sphere_size,
+                               int32_t beam_on, double beam_x_px, double beam_y_px);
+
+/* Copies the live tracks, sorted by id. */
+OTF_API int otf_tracker_tracks(otf_track *out, size_t out_capacity, const otf_tracker *tracker,
+                               uint32_t track_size);
+
+/* The id of the trapped sphere's track, or 0 when none is trapped. */
+OTF_API int otf_tracker_trapped_id(int32_t *out_id, const otf_tracker *tracker);
+
+OTF_API int otf_tracker_last_error_copy(char *buf, size_t buf_len, const otf_tracker *tracker);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* OTFORCE_VISION_H */

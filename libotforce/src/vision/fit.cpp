@@ -1,0 +1,218 @@
+#include "vision/fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "vision/model.hpp"
+
+namespace otf::vision {
+
+namespace {
+
+constexpr int per_disc = 5;  // x, y, radius, amplitude, sigma
+constexpr double min_sigma = 0.3, max_sigma = 6.0, min_radius = 1.0;
+
+struct Pixel {
+    float x, y, value;
+};
+
+// Parameters: [background, then per disc x, y, radius, amplitude, sigma].
+using Vector = Eigen::VectorXd;
+using Matrix = Eigen::MatrixXd;
+
+struct Pass {
+    double ssr = 0.0;
+    Matrix normal;  // J^T J
+    Vector gradient;  // J^T r
+};
+
+// One pass over the pixels at parameters p: the residual sum of squares, J^T J and J^T r.
+// Each pixel's Jacobian row is sparse (a disc far from it contributes nothing), so rows
+// are kept as (index, value) lists and accumulated into plain arrays.
+Pass evaluate(const std::vector<Pixel>& pixels, const Vector& p, int discs) {
+    const int n = 1 + per_disc * discs;
+    std::vector<double> normal(static_cast<std::size_t>(n) * n, 0.0), gradient(n, 0.0);
+    std::vector<int> index(static_cast<std::size_t>(n));
+    std::vector<double> row(static_cast<std::size_t>(n));
+    // Per disc, the constants of u = (R - rho)/s - s/(2R) and of its derivatives, so the
+    // pixel loop has one division (1/rho).
+    struct Constants {
+        double x, y, r, a, s, inv_s, curvature, du_dr, half_inv_r;
+    };
+    std::vector<Constants> disc(static_cast<std::size_t>(discs));
+    for (int k = 0; k < discs; ++k) {
+        const int o = 1 + per_disc * k;
+        const double r = p[o + 2], s = p[o + 4];
+        disc[k] = {p[o], p[o + 1], r, p[o + 3], s, 1.0 / s, s / (2.0 * r),
+                   1.0 / s + s / (2.0 * r * r), 1.0 / (2.0 * r)};
+    }
+    double ssr = 0.0;
+    for (const Pixel& px : pixels) {
+        double model = p[0];
+        int nonzero = 0;
+        index[nonzero] = 0;
+        row[nonzero++] = 1.0;
+        for (int k = 0; k < discs; ++k) {
+            const Constants& c = disc[k];
+            const int o = 1 + per_disc * k;
+            const double dx = px.x - c.x, dy = px.y - c.y;
+            const double rho = std::max(std::sqrt(dx * dx + dy * dy), 1e-9);
+            const NormalAt phi = normal_at((c.r - rho) * c.inv_s - c.curvature);
+            model += c.a * phi.cdf;
+            if (phi.cdf == 0.0) continue;  // beyond the tail: no derivative at all
+            // Indices go in ascending order: the normal matrix fills its lower triangle.
+            if (phi.pdf == 0.0) {  // on the plateau: only the amplitude acts
+                index[nonzero] = o + 3;
+                row[nonzero++] = phi.cdf;
+                continue;
+            }
+            const double g = c.a * phi.pdf, g_rho = g * c.inv_s / rho;
+            index[nonzero] = o;
+            row[nonzero++] = g_rho * dx;
+            index[nonzero] = o + 1;
+            row[nonzero++] = g_rho * dy;
+            index[nonzero] = o + 2;
+            row[nonzero++] = g * c.du_dr;
+            index[nonzero] = o + 3;
+            row[nonzero++] = phi.cdf;
+            index[nonzero] = o + 4;
+            row[nonzero++] = -g * ((c.r - rho) * c.inv_s * c.inv_s + c.half_inv_r);
+        }
+        const double residual = px.value - model;
+        ssr += residual * residual;
+        for (int i = 0; i < nonzero; ++i) {
+            const double ri = row[i];
+            double* line = &normal[static_cast<std::size_t>(index[i]) * n];
+            gradient[index[i]] += ri * residual;
+            for (int j = 0; j <= i; ++j) line[index[j]] += ri * row[j];
+        }
+    }
+    Pass pass;
+    pass.ssr = ssr;
+    pass.normal.resize(n, n);
+    pass.gradient = Eigen::Map<const Vector>(gradient.data(), n);
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j <= i; ++j)
+            pass.normal(i, j) = pass.normal(j, i) = normal[static_cast<std::size_t>(i) * n + j];
+    return pass;
+}
+
+// Keeps a trial step inside the model's domain.
+void clamp_parameters(Vector& p, int discs) {
+    for (int k = 0; k < discs; ++k) {
+        const int o = 1 + per_disc * k;
+        p[o + 2] = std::max(p[o + 2], min_radius);
+        p[o + 4] = std::clamp(p[o + 4], min_sigma, max_sigma);
+    }
+}
+
+}  // namespace
+
+GroupFit fit_discs(const FrameView& frame, const std::vector<Disc>& start,
+                   const std::vector<double>& window_px, double background) {
+    const int discs = static_cast<int>(start.size());
+    const int n = 1 + per_disc * discs;
+
+    // The pixels of the window: within window_px[k] of any starting centre.
+    double x0 = frame.width, x1 = -1, y0 = frame.height, y1 = -1;
+    for (int k = 0; k < discs; ++k) {
+        x0 = std::min(x0, start[k].x - window_px[k]);
+        x1 = std::max(x1, start[k].x + window_px[k]);
+        y0 = std::min(y0, start[k].y - window_px[k]);
+        y1 = std::max(y1, start[k].y + window_px[k]);
+    }
+    const int c0 = std::max(0, static_cast<int>(std::floor(x0)));
+    const int c1 = std::min(frame.width - 1, static_cast<int>(std::ceil(x1)));
+    const int r0 = std::max(0, static_cast<int>(std::floor(y0)));
+    const int r1 = std::min(frame.height - 1, static_cast<int>(std::ceil(y1)));
+    std::vector<Pixel> pixels;
+    for (int r = r0; r <= r1; ++r) {
+        for (int c = c0; c <= c1; ++c) {
+            for (int k = 0; k < discs; ++k) {
+                const double dx = c - start[k].x, dy = r - start[k].y;
+                if (dx * dx + dy * dy <= window_px[k] * window_px[k]) {
+                    pixels.push_back({static_cast<float>(c), static_cast<float>(r), pixel_at(frame, c, r)});
+                    break;
+                }
+            }
+        }
+    }
+
+    Vector p(n);
+    p[0] = background;
+    for (int k = 0; k < discs; ++k) {
+        const int o = 1 + per_disc * k;
+        p.segment(o, per_disc) << start[k].x, start[k].y, start[k].radius, start[k].amplitude,
+            start[k].sigma;
+    }
+    clamp_parameters(p, discs);
+
+    GroupFit fit;
+    fit.converged = false;
+    if (static_cast<int>(pixels.size()) <= 2 * n) {
+        fit.background = background;
+        return fit;  // too few pixels to fit at all: not converged
+    }
+
+    Pass current = evaluate(pixels, p, discs);
+    double lambda = 1e-3;
+    for (int iteration = 0; iteration < 40 && !fit.converged; ++iteration) {
+        Matrix damped = current.normal;
+        damped.diagonal() += lambda * current.normal.diagonal().cwiseMax(1e-12);
+        const Eigen::LDLT<Matrix> solver(damped);
+        if (solver.info() != Eigen::Success) break;
+        const Vector step = solver.solve(current.gradient);
+        if (!step.allFinite()) break;
+        Vector trial = p + step;
+        clamp_parameters(trial, discs);
+        double largest_move = 0.0;  // in pixels: centres, radii and blur
+        for (int k = 0; k < discs; ++k) {
+            const int o = 1 + per_disc * k;
+            for (int i : {0, 1, 2, 4})
+                largest_move = std::max(largest_move, std::fabs(trial[o + i] - p[o + i]));
+        }
+        // A Gauss-Newton step this short (a twentieth of the best centre s.d.) is the
+        // minimum; the last pass's Jacobian serves for the covariance. Damping shortens a
+        // step by at most 1 + lambda, so the undamped one is bounded too.
+        if (largest_move * (1.0 + lambda) < 1e-3) {
+            p = trial;
+            fit.converged = true;
+            break;
+        }
+        Pass next = evaluate(pixels, trial, discs);
+        if (next.ssr <= current.ssr) {
+            p = trial;
+            current = std::move(next);
+            lambda = std::max(lambda * 0.2, 1e-9);
+        } else {
+            lambda *= 10.0;
+            // No step, however short, lowers the residual: p is the minimum.
+            fit.converged = lambda > 1e6;
+        }
+    }
+
+    // Covariance s^2 (J^T J)^-1, with s^2 the residual variance: the 1-s.d. uncertainties.
+    const double dof = static_cast<double>(pixels.size()) - n;
+    const double variance = current.ssr / dof;
+    const Eigen::LDLT<Matrix> information(current.normal);
+    const Matrix covariance = information.solve(Matrix::Identity(n, n)) * variance;
+    fit.background = p[0];
+    for (int k = 0; k < discs; ++k) {
+        const int o = 1 + per_disc * k;
+        DiscFit d;
+        d.disc = {p[o], p[o + 1], p[o + 2], p[o + 3], p[o + 4]};
+        auto sd = [&](int i) { return std::sqrt(std::max(covariance(o + i, o + i), 0.0)); };
+        d.sd_x = sd(0);
+        d.sd_y = sd(1);
+        d.sd_radius = sd(2);
+        d.sd_amplitude = sd(3);
+        fit.discs.push_back(d);
+    }
+    if (!p.allFinite() || !covariance.allFinite()) fit.converged = false;
+    return fit;
+}
+
+}  // namespace otf::vision

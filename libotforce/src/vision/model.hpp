@@ -1,0 +1,58 @@
+// The image of one sphere (otforce/vision.h "Model"): a uniform disc of radius R blurred by
+// a Gaussian PSF of standard deviation s, seen at distance rho from the disc centre.
+#pragma once
+
+namespace otf::vision {
+
+// The exact blurred disc: the fraction of a 2-D Gaussian (s.d. s) centred rho from the
+// disc centre that falls inside the disc, 1 - Q1(rho/s, R/s) with Q1 Marcum's Q function.
+// Slow (a quadrature); the renderer tabulates it once per sphere.
+double disc_coverage_exact(double rho, double radius, double sigma);
+
+// The standard normal CDF and density at u, from a table with cubic Hermite interpolation
+// (error below 1e-9): the fitter evaluates them for every pixel of every iteration, so
+// they are inline.
+struct NormalAt {
+    double cdf;
+    double pdf;
+};
+
+namespace normal_table {
+constexpr double step = 1.0 / 32.0;
+constexpr double limit = 9.0;  // Phi(-9) < 1e-18
+constexpr int size = static_cast<int>(2 * limit / step) + 1;
+extern double cdf[size];  // filled once, when the library loads
+extern double pdf[size];
+}  // namespace normal_table
+
+inline NormalAt normal_at(double u) {
+    namespace t = normal_table;
+    if (u <= -t::limit) return {0.0, 0.0};
+    if (u >= t::limit) return {1.0, 0.0};
+    const double position = (u + t::limit) * (1.0 / t::step);
+    int i = static_cast<int>(position);
+    if (i > t::size - 2) i = t::size - 2;
+    const double x = position - i, h = t::step;
+    // Cubic Hermite: values and slopes at both ends (the CDF's slope is the pdf, the pdf's
+    // slope is -u pdf).
+    const double h00 = (1 + 2 * x) * (1 - x) * (1 - x), h10 = x * (1 - x) * (1 - x);
+    const double h01 = x * x * (3 - 2 * x), h11 = x * x * (x - 1);
+    const double u0 = -t::limit + i * h, u1 = u0 + h;
+    const double p0 = t::pdf[i], p1 = t::pdf[i + 1];
+    return {h00 * t::cdf[i] + h10 * h * p0 + h01 * t::cdf[i + 1] + h11 * h * p1,
+            h00 * p0 - h10 * h * u0 * p0 + h01 * p1 - h11 * h * u1 * p1};
+}
+
+// The inverse of the normal CDF, for p in (0, 1); bisection on normal_at to 1e-9.
+double normal_quantile(double p);
+
+// The fitter's blurred disc: the straight-edge profile Phi((R - rho)/s) with the first-order
+// curvature correction, Phi(u) with u = (R - rho)/s - s/(2R). Derivation: near the edge, a
+// point at lateral offset t from the radial line is inside the disc when its radial offset
+// is below (R - rho) - t^2/(2R); averaging over t ~ N(0, s^2) shifts the edge inward by
+// s^2/(2R). The error left is O((s/R)^2) of the edge width, under 0.02 px for R/s >= 5.
+inline double edge_argument(double rho, double radius, double sigma) {
+    return (radius - rho) / sigma - sigma / (2.0 * radius);
+}
+
+}  // namespace otf::vision
