@@ -9,26 +9,31 @@
 
 #include "otf_test.h"
 
-/* Appends a sphere unless it comes closer than `gap` px (edge to edge) to one already in
- * the scene or to the frame's border; returns 1 if it was placed. */
-static inline int otf_scene_place(otf_sphere *scene, size_t *count, double x, double y,
-                                  double r, int kind, double gap, int32_t w, int32_t h,
-                                  size_t skip_from) {
-    size_t i;
+/* A sphere record with the fields a scene needs. */
+static inline otf_sphere otf_scene_sphere(double x, double y, double r, int kind) {
     otf_sphere s;
-    if (x < r + gap || y < r + gap || x > w - 1 - r - gap || y > h - 1 - r - gap) return 0;
-    for (i = 0; i < *count; ++i) {
-        double d = hypot(scene[i].x_px - x, scene[i].y_px - y);
-        if (i >= skip_from && d < scene[i].radius_px + r - 1e-9) return 0;
-        if (i < skip_from && d < scene[i].radius_px + r + gap) return 0;
-    }
     memset(&s, 0, sizeof s);
     s.struct_size = sizeof s;
     s.x_px = x;
     s.y_px = y;
     s.radius_px = r;
     s.kind = kind;
-    scene[(*count)++] = s;
+    return s;
+}
+
+/* Appends a sphere unless it comes closer than `gap` px (edge to edge) to one already in
+ * the scene or to the frame's border; returns 1 if it was placed. */
+static inline int otf_scene_place(otf_sphere *scene, size_t *count, double x, double y,
+                                  double r, int kind, double gap, int32_t w, int32_t h,
+                                  size_t skip_from) {
+    size_t i;
+    if (x < r + gap || y < r + gap || x > w - 1 - r - gap || y > h - 1 - r - gap) return 0;
+    for (i = 0; i < *count; ++i) {
+        double d = hypot(scene[i].x_px - x, scene[i].y_px - y);
+        if (i >= skip_from && d < scene[i].radius_px + r - 1e-9) return 0;
+        if (i < skip_from && d < scene[i].radius_px + r + gap) return 0;
+    }
+    scene[(*count)++] = otf_scene_sphere(x, y, r, kind);
     return 1;
 }
 

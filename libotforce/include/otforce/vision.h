@@ -188,9 +188,12 @@ OTF_API int otf_tracker_new(otf_tracker **out, const otf_tracker_options *opts);
 OTF_API void otf_tracker_free(otf_tracker *tracker);
 
 /* Adds one frame's detections and writes the number of live tracks. beam_on is 1 when the
- * trap holds a sphere at (beam_x_px, beam_y_px), else 0 (the beam position is then
- * ignored). The trapped sphere moves with the beam, not with the stage, so its track
- * follows the beam and is kept while the beam is on, even when it is not detected. */
+ * trap is on at (beam_x_px, beam_y_px), else 0 (the beam position is then ignored). The
+ * trapped sphere moves with the beam, not with the stage, so its track is predicted at the
+ * beam (at its last place while undetected) and, like any track, survives
+ * max_missed_frames frames without a detection. A track within trap_capture_px of the beam
+ * becomes the trapped one; a trapped sphere seen farther than that from the beam has
+ * escaped. */
 OTF_API int otf_tracker_update(size_t *out_track_count, otf_tracker *tracker,
                                const otf_sphere *spheres, size_t count, uint32_t sphere_size,
                                int32_t beam_on, double beam_x_px, double beam_y_px);

@@ -46,13 +46,12 @@ inline NormalAt normal_at(double u) {
 // The inverse of the normal CDF, for p in (0, 1); bisection on normal_at to 1e-9.
 double normal_quantile(double p);
 
-// The fitter's blurred disc: the straight-edge profile Phi((R - rho)/s) with the first-order
-// curvature correction, Phi(u) with u = (R - rho)/s - s/(2R). Derivation: near the edge, a
-// point at lateral offset t from the radial line is inside the disc when its radial offset
-// is below (R - rho) - t^2/(2R); averaging over t ~ N(0, s^2) shifts the edge inward by
-// s^2/(2R). The error left is O((s/R)^2) of the edge width, under 0.02 px for R/s >= 5.
-inline double edge_argument(double rho, double radius, double sigma) {
-    return (radius - rho) / sigma - sigma / (2.0 * radius);
-}
+// The fitter's blurred disc (vision/fit.cpp): the straight-edge profile Phi((R - rho)/s)
+// with the first-order curvature correction, Phi(u) with u = (R - rho)/s - s/(2R).
+// Derivation: near the edge, a point at lateral offset t from the radial line is inside the
+// disc when its radial offset is below (R - rho) - t^2/(2R); averaging over t ~ N(0, s^2)
+// shifts the edge inward by s^2/(2R). The error left is O((s/R)^2) of the edge width, under
+// 0.01 px for R/s >= 5 (tests/unit/test_vision.c, noiseless_fit_is_exact); without the
+// correction the radius comes out 0.07 px small at R = 8.3, s = 1.
 
 }  // namespace otf::vision

@@ -152,8 +152,7 @@ std::size_t Tracker::update(const std::vector<otf_sphere>& detections, const Bea
             t.y_px = py[i];
             t.frames_missed += 1;
             t.detection = -1;
-            const bool held = t.trapped && beam.on;
-            if (!held && t.frames_missed > options_.max_missed_frames) continue;
+            if (t.frames_missed > options_.max_missed_frames) continue;
         }
         next.push_back(t);
         votes.push_back(kind_votes_[i]);

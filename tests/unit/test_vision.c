@@ -1,0 +1,527 @@
+/* Vision (otforce/vision.h): the synthetic camera, detection accuracy on frames with known
+ * truth (isolated and touching spheres), classification, and every bad-input path. The
+ * frames are small (256 x 256) so the suite stays quick under the sanitizers; the full-size
+ * figures come from tests/bench/bench_vision. */
+#include <math.h>
+#include <stdlib.h>
+
+#include "otf_scene.h"
+
+#define SIDE 256
+#define MAX_FOUND 64
+
+static otf_render_options render_options(double snr, uint64_t seed) {
+    otf_render_options o;
+    OTF_ASSERT_OK(otf_render_options_init(&o, sizeof o));
+    o.snr = snr;
+    o.seed = seed;
+    return o;
+}
+
+static void render(uint16_t *frame, const otf_render_options *o, const otf_sphere *scene,
+                   size_t n) {
+    OTF_ASSERT_OK(otf_vision_render(frame, SIDE * SIDE * 2, SIDE, SIDE, SIDE * 2, o, scene, n,
+                                    sizeof(otf_sphere)));
+}
+
+static size_t detect16(otf_sphere *found, otf_vision *vision, const uint16_t *frame) {
+    size_t count = 0;
+    OTF_ASSERT_OK(otf_vision_detect(&count, vision, frame, SIDE, SIDE, SIDE * 2, OTF_PIXEL_GRAY16));
+    ck_assert_uint_le(count, MAX_FOUND);
+    OTF_ASSERT_OK(otf_vision_spheres(found, MAX_FOUND, vision, sizeof(otf_sphere)));
+    return count;
+}
+
+/* The renderer integrates the blurred disc over each pixel: with no noise, the frame's sum
+ * above the background is the plateau times pi R^2, and its centroid is the centre. */
+START_TEST(noiseless_render_conserves_the_disc) {
+    static uint16_t frame[SIDE * SIDE];
+    otf_render_options o = render_options(100, 1);
+    otf_sphere s = otf_scene_sphere(100.3, 120.7, 9.2, OTF_SPHERE_MOBILE);
+    double sum = 0, sx = 0, sy = 0, plateau;
+    int x, y;
+    o.noise = 0;
+    o.gain_adu_per_e = 1.0;
+    o.read_noise_e = 0.0;
+    render(frame, &o, &s, 1);
+    plateau = 100.0 * sqrt(o.background_e);
+    for (y = 0; y < SIDE; ++y)
+        for (x = 0; x < SIDE; ++x) {
+            double v = frame[y * SIDE + x] - o.background_e;
+            sum += v;
+            sx += v * x;
+            sy += v * y;
+        }
+    ck_assert_double_eq_tol(sum / (plateau * M_PI * 9.2 * 9.2), 1.0, 2e-3);
+    ck_assert_double_eq_tol(sx / sum, 100.3, 2e-3);
+    ck_assert_double_eq_tol(sy / sum, 120.7, 2e-3);
+    ck_assert_double_eq_tol(frame[120 * SIDE + 100], o.background_e + plateau, 1.0);
+}
+END_TEST
+
+/* The noise is seeded: one seed, one frame; another seed, another frame with the same
+ * mean; the noise s.d. on the background matches background + read noise. */
+START_TEST(noise_is_seeded_and_has_the_asked_level) {
+    static uint16_t a[SIDE * SIDE], b[SIDE * SIDE], c[SIDE * SIDE];
+    otf_render_options o = render_options(20, 7);
+    double mean = 0, var = 0;
+    size_t i, differ = 0;
+    o.gain_adu_per_e = 1.0;
+    render(a, &o, NULL, 0);
+    render(b, &o, NULL, 0);
+    o.seed = 8;
+    render(c, &o, NULL, 0);
+    ck_assert_int_eq(memcmp(a, b, sizeof a), 0);
+    for (i = 0; i < SIDE * SIDE; ++i) {
+        differ += a[i] != c[i];
+        mean += a[i];
+    }
+    mean /= SIDE * SIDE;
+    for (i = 0; i < SIDE * SIDE; ++i) var += (a[i] - mean) * (a[i] - mean);
+    var /= SIDE * SIDE - 1;
+    ck_assert_uint_gt(differ, SIDE * SIDE / 2);
+    ck_assert_double_eq_tol(mean, 100.0, 0.2);
+    /* Poisson(100) + N(0, 5^2) + rounding (1/12): 125.08 */
+    ck_assert_double_eq_tol(var, 125.08, 3.0);
+}
+END_TEST
+
+/* Without noise the fit recovers the truth almost exactly: the fitted model (the
+ * straight-edge profile with its curvature correction) matches the exact blurred disc. */
+START_TEST(noiseless_fit_is_exact) {
+    static uint16_t frame[SIDE * SIDE];
+    otf_sphere found[MAX_FOUND], scene[2];
+    otf_vision *vision = NULL;
+    otf_render_options o = render_options(100, 1);
+    size_t count, k;
+    o.noise = 0;
+    scene[0] = otf_scene_sphere(80.25, 90.6, 8.3, OTF_SPHERE_MOBILE);
+    scene[1] = otf_scene_sphere(170.9, 160.1, 9.9, OTF_SPHERE_MOBILE);
+    OTF_ASSERT_OK(otf_vision_new(&vision, NULL));
+    render(frame, &o, scene, 2);
+    count = detect16(found, vision, frame);
+    ck_assert_uint_eq(count, 2);
+    for (k = 0; k < 2; ++k) {
+        ck_assert_double_eq_tol(found[k].x_px, scene[k].x_px, 0.005);
+        ck_assert_double_eq_tol(found[k].y_px, scene[k].y_px, 0.005);
+        ck_assert_double_eq_tol(found[k].radius_px, scene[k].radius_px, 0.03);
+        ck_assert_double_eq_tol(found[k].psf_sigma_px, 1.0, 0.1);
+        ck_assert_double_eq_tol(found[k].x_um, 0.2 * found[k].x_px, 1e-12);
+        ck_assert_double_eq_tol(found[k].radius_um, 0.2 * found[k].radius_px, 1e-12);
+        ck_assert_double_eq_tol(found[k].intensity,
+                                found[k].amplitude * M_PI * pow(found[k].radius_px, 2), 1e-6);
+        ck_assert_int_eq(found[k].id, (int)k + 1);
+        ck_assert_int_eq(found[k].neighbours, 0);
+    }
+    otf_vision_free(vision);
+}
+END_TEST
+
+/* Issue 5's targets at SNR 20, over many frames with touching pairs: every sphere found
+ * and nothing else, centre RMS <= 0.04 px (isolated and touching alike), radius RMS
+ * <= 0.1 px, and a reported uncertainty that matches the real scatter. */
+START_TEST(accuracy_at_snr_20_isolated_and_touching) {
+    static uint16_t frame[SIDE * SIDE];
+    otf_vision *vision = NULL;
+    double se_iso = 0, se_touch = 0, se_r = 0, sigma = 0;
+    size_t n_iso = 0, n_touch = 0, n_total = 0, n_found = 0, f, k;
+    OTF_ASSERT_OK(otf_vision_new(&vision, NULL));
+    for (f = 0; f < 12; ++f) {
+        otf_test_rng rng = {100 + f};
+        otf_sphere scene[16], found[MAX_FOUND];
+        int match[16];
+        otf_render_options o = render_options(20, 100 + f);
+        size_t n = otf_scene_make(scene, &rng, SIDE, SIDE, 3, 2), count;
+        ck_assert_uint_ge(n, 6);
+        render(frame, &o, scene, n);
+        count = detect16(found, vision, frame);
+        otf_scene_match(match, scene, n, found, count);
+        n_total += n;
+        n_found += count;
+        for (k = 0; k < n; ++k) {
+            double e2;
+            ck_assert_msg(match[k] >= 0, "frame %zu: sphere %zu at (%.2f, %.2f) not found", f, k,
+                          scene[k].x_px, scene[k].y_px);
+            e2 = pow(found[match[k]].x_px - scene[k].x_px, 2) +
+                 pow(found[match[k]].y_px - scene[k].y_px, 2);
+            if (k < 4) {
+                se_touch += e2;
+                ++n_touch;
+                ck_assert_int_ge(found[match[k]].neighbours, 1);
+            } else {
+                se_iso += e2;
+                ++n_iso;
+            }
+            se_r += pow(found[match[k]].radius_px - scene[k].radius_px, 2);
+            sigma += found[match[k]].sigma_px;
+        }
+    }
+    ck_assert_uint_eq(n_found, n_total); /* precision 1: nothing but the spheres */
+    ck_assert_double_le(sqrt(se_iso / (2.0 * n_iso)), 0.04);
+    ck_assert_double_le(sqrt(se_touch / (2.0 * n_touch)), 0.04);
+    ck_assert_double_le(sqrt(se_r / n_total), 0.1);
+    /* The fit's s.d. is within a factor 1.5 of the scatter it describes. */
+    ck_assert_double_ge(sigma / n_total, sqrt((se_iso + se_touch) / (2.0 * n_total)) / 1.5);
+    ck_assert_double_le(sigma / n_total, sqrt((se_iso + se_touch) / (2.0 * n_total)) * 1.5);
+    otf_vision_free(vision);
+}
+END_TEST
+
+/* A touching pair is never merged, whatever its angle and its radii, and the contact
+ * pulls neither centre toward the other (the Crocker-Grier failure, SPEC section 9). */
+START_TEST(touching_pairs_are_split_without_bias) {
+    static uint16_t frame[SIDE * SIDE];
+    otf_vision *vision = NULL;
+    otf_test_rng rng = {77};
+    double bias = 0;
+    int trial;
+    OTF_ASSERT_OK(otf_vision_new(&vision, NULL));
+    for (trial = 0; trial < 16; ++trial) {
+        otf_sphere scene[2], found[MAX_FOUND];
+        int match[2];
+        double a = otf_test_uniform(&rng, 0, 2 * M_PI);
+        double r1 = otf_test_uniform(&rng, 7.5, 10), r2 = otf_test_uniform(&rng, 7.5, 10);
+        otf_render_options o = render_options(20, 500 + (uint64_t)trial);
+        size_t count, k;
+        scene[0] = otf_scene_sphere(128 + otf_test_uniform(&rng, -1, 1), 128, r1, OTF_SPHERE_MOBILE);
+        scene[1] = otf_scene_sphere(scene[0].x_px + (r1 + r2) * cos(a), 128 + (r1 + r2) * sin(a), r2,
+                             OTF_SPHERE_MOBILE);
+        render(frame, &o, scene, 2);
+        count = detect16(found, vision, frame);
+        ck_assert_uint_eq(count, 2);
+        otf_scene_match(match, scene, 2, found, count);
+        for (k = 0; k < 2; ++k) {
+            const otf_sphere *d = &found[match[k]];
+            const otf_sphere *other = &scene[1 - k];
+            double ux = other->x_px - scene[k].x_px, uy = other->y_px - scene[k].y_px;
+            double norm = hypot(ux, uy);
+            ck_assert_int_ge(match[k], 0);
+            ck_assert_int_eq(d->neighbours, 1);
+            /* the error along the line to the neighbour: positive means pulled toward it */
+            bias += ((d->x_px - scene[k].x_px) * ux + (d->y_px - scene[k].y_px) * uy) / norm;
+        }
+    }
+    ck_assert_double_le(fabs(bias / 32.0), 0.02);
+    otf_vision_free(vision);
+}
+END_TEST
+
+/* The same frame in 8 bits, and in a buffer with padded rows, gives the same spheres. */
+START_TEST(eight_bit_and_padded_frames) {
+    static uint16_t frame16[SIDE * SIDE];
+    static unsigned char frame8[SIDE * (SIDE + 13)];
+    otf_sphere scene[2], a[MAX_FOUND], b[MAX_FOUND];
+    otf_vision *vision = NULL;
+    otf_render_options o = render_options(30, 3);
+    size_t ca, cb, k;
+    int x, y;
+    scene[0] = otf_scene_sphere(60.4, 70.2, 9, OTF_SPHERE_MOBILE);
+    scene[1] = otf_scene_sphere(150.7, 180.9, 8.5, OTF_SPHERE_MOBILE);
+    o.gain_adu_per_e = 0.25; /* keeps the frame within 8 bits */
+    render(frame16, &o, scene, 2);
+    for (y = 0; y < SIDE; ++y)
+        for (x = 0; x < SIDE + 13; ++x)
+            frame8[y * (SIDE + 13) + x] = x < SIDE ? (unsigned char)frame16[y * SIDE + x] : 255;
+    OTF_ASSERT_OK(otf_vision_new(&vision, NULL));
+    ca = detect16(a, vision, frame16);
+    OTF_ASSERT_OK(otf_vision_detect(&cb, vision, frame8, SIDE, SIDE, SIDE + 13, OTF_PIXEL_GRAY8));
+    OTF_ASSERT_OK(otf_vision_spheres(b, MAX_FOUND, vision, sizeof(otf_sphere)));
+    ck_assert_uint_eq(ca, 2);
+    ck_assert_uint_eq(cb, 2);
+    for (k = 0; k < 2; ++k) {
+        ck_assert_double_eq_tol(a[k].x_px, b[k].x_px, 1e-9);
+        ck_assert_double_eq_tol(a[k].radius_px, b[k].radius_px, 1e-9);
+        ck_assert_double_eq_tol(a[k].x_px, scene[k].x_px, 0.1);
+    }
+    otf_vision_free(vision);
+}
+END_TEST
+
+/* A flat frame, pure noise and a frame of one pixel hold no sphere. */
+START_TEST(empty_frames_give_no_spheres) {
+    static uint16_t frame[SIDE * SIDE];
+    otf_vision *vision = NULL;
+    otf_render_options o = render_options(20, 11);
+    uint16_t one = 1000;
+    size_t count = 99;
+    OTF_ASSERT_OK(otf_vision_new(&vision, NULL));
+    memset(frame, 0, sizeof frame);
+    OTF_ASSERT_OK(otf_vision_detect(&count, vision, frame, SIDE, SIDE, SIDE * 2, OTF_PIXEL_GRAY16));
+    ck_assert_uint_eq(count, 0);
+    OTF_ASSERT_OK(otf_vision_spheres(NULL, 0, vision, sizeof(otf_sphere)));
+    render(frame, &o, NULL, 0);
+    count = 99;
+    OTF_ASSERT_OK(otf_vision_detect(&count, vision, frame, SIDE, SIDE, SIDE * 2, OTF_PIXEL_GRAY16));
+    ck_assert_uint_eq(count, 0);
+    count = 99;
+    OTF_ASSERT_OK(otf_vision_detect(&count, vision, &one, 1, 1, 2, OTF_PIXEL_GRAY16));
+    ck_assert_uint_eq(count, 0);
+    otf_vision_free(vision);
+}
+END_TEST
+
+/* Anchors (twice as bright under the laser) and mobile spheres are told apart from one
+ * frame's intensities; a frame of one kind only cannot say which kind, so it says unknown. */
+START_TEST(classification_from_intensity) {
+    static uint16_t frame[SIDE * SIDE];
+    otf_vision *vision = NULL;
+    size_t f, k, right = 0, total = 0;
+    OTF_ASSERT_OK(otf_vision_new(&vision, NULL));
+    for (f = 0; f < 6; ++f) {
+        otf_test_rng rng = {300 + f};
+        otf_sphere scene[16], found[MAX_FOUND];
+        int match[16];
+        otf_render_options o = render_options(20, 300 + f);
+        size_t n = otf_scene_make(scene, &rng, SIDE, SIDE, 4, 1), count;
+        scene[0].kind = OTF_SPHERE_ANCHOR; /* at least one of each */
+        scene[1].kind = OTF_SPHERE_MOBILE;
+        render(frame, &o, scene, n);
+        count = detect16(found, vision, frame);
+        otf_scene_match(match, scene, n, found, count);
+        for (k = 0; k < n; ++k) {
+            ck_assert_int_ge(match[k], 0);
+            right += found[match[k]].kind == scene[k].kind;
+            ++total;
+        }
+    }
+    ck_assert_uint_eq(right, total);
+    {
+        otf_sphere scene[3], found[MAX_FOUND];
+        otf_render_options o = render_options(20, 9);
+        size_t count;
+        scene[0] = otf_scene_sphere(50, 50, 9, OTF_SPHERE_MOBILE);
+        scene[1] = otf_scene_sphere(150, 60, 8, OTF_SPHERE_MOBILE);
+        scene[2] = otf_scene_sphere(100, 180, 9.5, OTF_SPHERE_MOBILE);
+        render(frame, &o, scene, 3);
+        count = detect16(found, vision, frame);
+        ck_assert_uint_eq(count, 3);
+        for (k = 0; k < count; ++k) ck_assert_int_eq(found[k].kind, OTF_SPHERE_UNKNOWN);
+    }
+    otf_vision_free(vision);
+}
+END_TEST
+
+/* With the fluorescence channel, detection leaves the kind open and a fluorescence frame
+ * (anchors glow, mobile spheres are dark) decides it. */
+START_TEST(classification_from_a_fluorescence_frame) {
+    static uint16_t bright[SIDE * SIDE], glow[SIDE * SIDE];
+    otf_vision_options vo;
+    otf_vision *vision = NULL;
+    otf_sphere scene[4], found[MAX_FOUND], anchors[2];
+    otf_render_options o = render_options(20, 5);
+    int match[4];
+    size_t count, k;
+    scene[0] = otf_scene_sphere(60, 60, 9, OTF_SPHERE_MOBILE);
+    scene[1] = otf_scene_sphere(78, 60, 9, OTF_SPHERE_ANCHOR); /* touching its mobile partner */
+    scene[2] = otf_scene_sphere(180, 170, 8.5, OTF_SPHERE_MOBILE);
+    scene[3] = otf_scene_sphere(90, 190, 9.5, OTF_SPHERE_ANCHOR);
+    OTF_ASSERT_OK(otf_vision_options_init(&vo, sizeof vo));
+    vo.classify_channel = OTF_CLASSIFY_FLUORESCENCE;
+    OTF_ASSERT_OK(otf_vision_new(&vision, &vo));
+    o.anchor_brightness = 1.0; /* in bright field the kinds look alike */
+    render(bright, &o, scene, 4);
+    anchors[0] = scene[1];
+    anchors[1] = scene[3];
+    o.seed = 6;
+    render(glow, &o, anchors, 2);
+    count = detect16(found, vision, bright);
+    ck_assert_uint_eq(count, 4);
+    for (k = 0; k < count; ++k) ck_assert_int_eq(found[k].kind, OTF_SPHERE_UNKNOWN);
+    OTF_ASSERT_OK(otf_vision_classify(vision, glow, SIDE, SIDE, SIDE * 2, OTF_PIXEL_GRAY16));
+    OTF_ASSERT_OK(otf_vision_spheres(found, MAX_FOUND, vision, sizeof(otf_sphere)));
+    otf_scene_match(match, scene, 4, found, count);
+    for (k = 0; k < 4; ++k) ck_assert_int_eq(found[match[k]].kind, scene[k].kind);
+    otf_vision_free(vision);
+}
+END_TEST
+
+/* An older, shorter otf_sphere record gets the fields it has; nothing past it is touched. */
+START_TEST(older_records_get_their_prefix) {
+    typedef struct older_sphere {
+        uint32_t struct_size;
+        int32_t id, kind, neighbours;
+        double x_px, y_px, radius_px;
+    } older_sphere;
+    static uint16_t frame[SIDE * SIDE];
+    older_sphere old[3];
+    otf_sphere scene[2];
+    otf_vision *vision = NULL;
+    otf_render_options o = render_options(20, 2);
+    size_t count;
+    scene[0] = otf_scene_sphere(60, 60, 9, OTF_SPHERE_MOBILE);
+    scene[1] = otf_scene_sphere(160, 170, 9, OTF_SPHERE_MOBILE);
+    /* the renderer reads the older records too */
+    memset(old, 0xA5, sizeof old);
+    memcpy(&old[0], &scene[0], sizeof old[0]);
+    memcpy(&old[1], &scene[1], sizeof old[1]);
+    OTF_ASSERT_OK(otf_vision_render(frame, sizeof frame, SIDE, SIDE, SIDE * 2, &o,
+                                    (const otf_sphere *)old, 2, sizeof(older_sphere)));
+    OTF_ASSERT_OK(otf_vision_new(&vision, NULL));
+    OTF_ASSERT_OK(otf_vision_detect(&count, vision, frame, SIDE, SIDE, SIDE * 2, OTF_PIXEL_GRAY16));
+    ck_assert_uint_eq(count, 2);
+    OTF_ASSERT_OK(otf_vision_spheres((otf_sphere *)old, 2, vision, sizeof(older_sphere)));
+    ck_assert_uint_eq(old[0].struct_size, sizeof(older_sphere));
+    ck_assert_double_eq_tol(old[1].x_px, 160, 0.1);
+    ck_assert_uint_eq(((unsigned char *)&old[2])[0], 0xA5);
+    otf_vision_free(vision);
+}
+END_TEST
+
+START_TEST(bad_frames_are_refused) {
+    static uint16_t frame[SIDE * SIDE];
+    otf_vision *vision = NULL;
+    otf_sphere out[1];
+    size_t count = 42;
+    OTF_ASSERT_OK(otf_vision_new(&vision, NULL));
+    OTF_ASSERT_FAILS(otf_vision_detect(NULL, vision, frame, SIDE, SIDE, SIDE * 2, 16), OTF_E_NULL, "out_count");
+    OTF_ASSERT_FAILS(otf_vision_detect(&count, NULL, frame, SIDE, SIDE, SIDE * 2, 16), OTF_E_NULL, "vision");
+    OTF_ASSERT_FAILS(otf_vision_detect(&count, vision, NULL, SIDE, SIDE, SIDE * 2, 16), OTF_E_NULL, "pixels");
+    OTF_ASSERT_FAILS(otf_vision_detect(&count, vision, frame, 0, SIDE, SIDE * 2, 16), OTF_E_INVALID_ARG, "1 to 65536");
+    OTF_ASSERT_FAILS(otf_vision_detect(&count, vision, frame, SIDE, -3, SIDE * 2, 16), OTF_E_INVALID_ARG, "1 to 65536");
+    OTF_ASSERT_FAILS(otf_vision_detect(&count, vision, frame, 70000, 1, 140000, 16), OTF_E_INVALID_ARG, "1 to 65536");
+    OTF_ASSERT_FAILS(otf_vision_detect(&count, vision, frame, SIDE, SIDE, SIDE, 16), OTF_E_INVALID_ARG, "stride_bytes");
+    OTF_ASSERT_FAILS(otf_vision_detect(&count, vision, frame, SIDE, SIDE, SIDE * 2 + 1, 16), OTF_E_INVALID_ARG, "multiple");
+    OTF_ASSERT_FAILS(otf_vision_detect(&count, vision, frame, SIDE, SIDE, SIDE * 2, 12), OTF_E_INVALID_ARG, "pixel_format");
+    ck_assert_uint_eq(count, 42);
+    /* the handle keeps its own copy of the message */
+    ck_assert_int_gt(otf_vision_last_error_copy(NULL, 0, vision), 0);
+    ck_assert_int_eq(otf_vision_last_error_copy(NULL, 0, NULL), OTF_E_NULL);
+    /* classification needs a frame of the detection's size */
+    memset(frame, 0, sizeof frame);
+    OTF_ASSERT_OK(otf_vision_detect(&count, vision, frame, SIDE, SIDE, SIDE * 2, 16));
+    OTF_ASSERT_FAILS(otf_vision_classify(vision, frame, SIDE / 2, SIDE, SIDE * 2, 16), OTF_E_INVALID_ARG, "detection frame");
+    OTF_ASSERT_FAILS(otf_vision_classify(NULL, frame, SIDE, SIDE, SIDE * 2, 16), OTF_E_NULL, "vision");
+    /* copies: record size and capacity */
+    {
+        otf_sphere scene[1];
+        otf_render_options o = render_options(20, 1);
+        scene[0] = otf_scene_sphere(100, 100, 9, OTF_SPHERE_MOBILE);
+        render(frame, &o, scene, 1);
+        OTF_ASSERT_OK(otf_vision_detect(&count, vision, frame, SIDE, SIDE, SIDE * 2, 16));
+        ck_assert_uint_eq(count, 1);
+        OTF_ASSERT_FAILS(otf_vision_spheres(out, 0, vision, sizeof(otf_sphere)), OTF_E_CAPACITY, "out_capacity");
+        OTF_ASSERT_FAILS(otf_vision_spheres(NULL, 1, vision, sizeof(otf_sphere)), OTF_E_NULL, "out");
+        OTF_ASSERT_FAILS(otf_vision_spheres(out, 1, vision, 2), OTF_E_STRUCT_SIZE, "struct_size");
+        OTF_ASSERT_FAILS(otf_vision_spheres(out, 1, vision, 10), OTF_E_STRUCT_SIZE, "inside a field");
+        OTF_ASSERT_FAILS(otf_vision_spheres(out, 1, NULL, sizeof(otf_sphere)), OTF_E_NULL, "vision");
+    }
+    otf_vision_free(vision);
+    otf_vision_free(NULL);
+}
+END_TEST
+
+START_TEST(bad_options_make_no_handle) {
+    otf_vision_options o;
+    otf_vision *vision = NULL;
+    OTF_ASSERT_FAILS(otf_vision_options_init(NULL, sizeof o), OTF_E_NULL, "opts");
+    OTF_ASSERT_FAILS(otf_vision_options_init(&o, 6), OTF_E_STRUCT_SIZE, "struct_size");
+#define REFUSED(field, value, status, fragment)                                  \
+    do {                                                                         \
+        OTF_ASSERT_OK(otf_vision_options_init(&o, sizeof o));                    \
+        o.field = value;                                                         \
+        OTF_ASSERT_FAILS(otf_vision_new(&vision, &o), status, fragment);         \
+        ck_assert_ptr_null(vision);                                              \
+    } while (0)
+    REFUSED(pixel_size_um, 0.0, OTF_E_DOMAIN, "pixel_size_um");
+    REFUSED(pixel_size_um, NAN, OTF_E_INVALID_ARG, "pixel_size_um");
+    REFUSED(min_radius_px, 0.5, OTF_E_DOMAIN, "radius range");
+    REFUSED(max_radius_px, 4.0, OTF_E_DOMAIN, "radius range");
+    REFUSED(max_radius_px, 500.0, OTF_E_DOMAIN, "radius range");
+    REFUSED(max_radius_px, INFINITY, OTF_E_INVALID_ARG, "max_radius_px");
+    REFUSED(threshold_policy, 7, OTF_E_INVALID_ARG, "threshold_policy");
+    REFUSED(threshold, NAN, OTF_E_INVALID_ARG, "threshold");
+    REFUSED(classify_channel, -1, OTF_E_INVALID_ARG, "classify_channel");
+    REFUSED(class_contrast, 1.0, OTF_E_DOMAIN, "class_contrast");
+    REFUSED(reserved0, 1, OTF_E_INVALID_ARG, "reserved0");
+#undef REFUSED
+    OTF_ASSERT_FAILS(otf_vision_new(NULL, NULL), OTF_E_NULL, "out");
+    /* options read back */
+    OTF_ASSERT_OK(otf_vision_options_init(&o, sizeof o));
+    o.min_radius_px = 6.5;
+    OTF_ASSERT_OK(otf_vision_new(&vision, &o));
+    o.min_radius_px = 0;
+    OTF_ASSERT_OK(otf_vision_get_options(&o, vision));
+    ck_assert_double_eq(o.min_radius_px, 6.5);
+    ck_assert_double_eq(o.pixel_size_um, 0.2);
+    OTF_ASSERT_FAILS(otf_vision_get_options(NULL, vision), OTF_E_NULL, "opts");
+    otf_vision_free(vision);
+}
+END_TEST
+
+START_TEST(bad_render_input_writes_nothing) {
+    static uint16_t frame[SIDE * SIDE];
+    otf_render_options o;
+    otf_sphere s = otf_scene_sphere(100, 100, 9, OTF_SPHERE_MOBILE);
+    size_t i;
+    memset(frame, 0x5A, sizeof frame);
+#define RENDER_FAILS(opts, spheres, n, status, fragment)                                    \
+    OTF_ASSERT_FAILS(otf_vision_render(frame, sizeof frame, SIDE, SIDE, SIDE * 2, opts,      \
+                                       spheres, n, sizeof(otf_sphere)),                      \
+                     status, fragment)
+#define OPTION_FAILS(field, value, status, fragment)   \
+    do {                                               \
+        o = render_options(20, 1);                     \
+        o.field = value;                               \
+        RENDER_FAILS(&o, &s, 1, status, fragment);     \
+    } while (0)
+    OPTION_FAILS(snr, 0.0, OTF_E_DOMAIN, "snr");
+    OPTION_FAILS(snr, NAN, OTF_E_INVALID_ARG, "snr");
+    OPTION_FAILS(background_e, -1.0, OTF_E_DOMAIN, "background_e");
+    OPTION_FAILS(read_noise_e, INFINITY, OTF_E_INVALID_ARG, "read_noise_e");
+    OPTION_FAILS(gain_adu_per_e, -0.5, OTF_E_DOMAIN, "gain_adu_per_e");
+    OPTION_FAILS(psf_sigma_px, 0.01, OTF_E_DOMAIN, "psf_sigma_px");
+    OPTION_FAILS(anchor_brightness, 0.0, OTF_E_DOMAIN, "anchor_brightness");
+    OPTION_FAILS(noise, 2, OTF_E_INVALID_ARG, "noise");
+    OPTION_FAILS(pixel_format, 32, OTF_E_INVALID_ARG, "pixel_format");
+    o = render_options(20, 1);
+    s.x_px = NAN;
+    RENDER_FAILS(&o, &s, 1, OTF_E_INVALID_ARG, "x_px (sphere 0)");
+    s = otf_scene_sphere(100, 100, -2, OTF_SPHERE_MOBILE);
+    RENDER_FAILS(&o, &s, 1, OTF_E_DOMAIN, "radius_px (sphere 0)");
+    s = otf_scene_sphere(100, 100, 9, 5);
+    RENDER_FAILS(&o, &s, 1, OTF_E_INVALID_ARG, "kind");
+    s = otf_scene_sphere(100, 100, 9, OTF_SPHERE_MOBILE);
+    RENDER_FAILS(&o, NULL, 1, OTF_E_NULL, "spheres");
+    OTF_ASSERT_FAILS(otf_vision_render(frame, sizeof frame - 1, SIDE, SIDE, SIDE * 2, &o, &s, 1,
+                                       sizeof(otf_sphere)),
+                     OTF_E_CAPACITY, "out_capacity_bytes");
+    OTF_ASSERT_FAILS(otf_vision_render(NULL, sizeof frame, SIDE, SIDE, SIDE * 2, &o, &s, 1,
+                                       sizeof(otf_sphere)),
+                     OTF_E_NULL, "out_pixels");
+    OTF_ASSERT_FAILS(otf_vision_render(frame, sizeof frame, SIDE, SIDE, SIDE * 2, &o, &s, 1, 3),
+                     OTF_E_STRUCT_SIZE, "struct_size");
+    for (i = 0; i < SIDE * SIDE; ++i) ck_assert_uint_eq(frame[i], 0x5A5A);
+#undef OPTION_FAILS
+#undef RENDER_FAILS
+}
+END_TEST
+
+int main(void) {
+    Suite *suite = suite_create("vision");
+    TCase *render_case = tcase_create("renderer");
+    TCase *accuracy = tcase_create("accuracy");
+    TCase *classes = tcase_create("classification");
+    TCase *bad = tcase_create("bad input");
+    tcase_set_timeout(accuracy, 120);
+    tcase_set_timeout(classes, 120);
+    tcase_set_timeout(render_case, 60);
+    tcase_set_timeout(bad, 60);
+    tcase_add_test(render_case, noiseless_render_conserves_the_disc);
+    tcase_add_test(render_case, noise_is_seeded_and_has_the_asked_level);
+    tcase_add_test(accuracy, noiseless_fit_is_exact);
+    tcase_add_test(accuracy, accuracy_at_snr_20_isolated_and_touching);
+    tcase_add_test(accuracy, touching_pairs_are_split_without_bias);
+    tcase_add_test(accuracy, eight_bit_and_padded_frames);
+    tcase_add_test(accuracy, empty_frames_give_no_spheres);
+    tcase_add_test(classes, classification_from_intensity);
+    tcase_add_test(classes, classification_from_a_fluorescence_frame);
+    tcase_add_test(bad, older_records_get_their_prefix);
+    tcase_add_test(bad, bad_frames_are_refused);
+    tcase_add_test(bad, bad_options_make_no_handle);
+    tcase_add_test(bad, bad_render_input_writes_nothing);
+    suite_add_tcase(suite, render_case);
+    suite_add_tcase(suite, accuracy);
+    suite_add_tcase(suite, classes);
+    suite_add_tcase(suite, bad);
+    return otf_test_run(suite);
+}
