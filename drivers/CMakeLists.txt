@@ -1,13 +1,8 @@
 # libotforce_drivers: the device drivers (stage, haptic) as their own shared library, with
 # the conventions of libotforce (otforce/common.h) and its own version script.
 pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
-# OpenCV's component packages (tools/setup) ship no CMake config, so find them directly.
-find_path(OTF_OPENCV_INCLUDE opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-set(OTF_OPENCV_LIBRARIES)
-foreach(module core imgproc imgcodecs videoio)
-  find_library(OTF_OPENCV_${module} opencv_${module} REQUIRED)
-  list(APPEND OTF_OPENCV_LIBRARIES ${OTF_OPENCV_${module}})
-endforeach()
+# OpenCV (found at the top level) for the file: and opencv: cameras.
+set(OTF_OPENCV_LIBRARIES ${OTF_OPENCV_CORE} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_VIDEOIO})
 
 add_library(otforce_drivers SHARED
   ${PROJECT_SOURCE_DIR}/libotforce/src/core/error.cpp

@@ -34,7 +34,16 @@ add_library(otforce SHARED
   src/calibration/psd.cpp
   src/capi/trap.cpp
   src/capi/learning.cpp
-  src/capi/calibration.cpp)
+  src/capi/calibration.cpp
+  src/vision/assignment.cpp
+  src/vision/classify.cpp
+  src/vision/detect.cpp
+  src/vision/fit.cpp
+  src/vision/frame.cpp
+  src/vision/model.cpp
+  src/vision/render.cpp
+  src/vision/track.cpp
+  src/capi/vision.cpp)
 add_library(otforce::otforce ALIAS otforce)
 
 target_include_directories(otforce
@@ -44,8 +53,8 @@ target_include_directories(otforce
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE src)
 target_compile_definitions(otforce PRIVATE OTF_BUILDING)
-target_include_directories(otforce SYSTEM PRIVATE ${FFTW3_INCLUDE_DIR})
-target_link_libraries(otforce PRIVATE Eigen3::Eigen NLopt::nlopt ${FFTW3_LIB})
+target_include_directories(otforce SYSTEM PRIVATE ${FFTW3_INCLUDE_DIR} ${OTF_OPENCV_INCLUDE})
+target_link_libraries(otforce PRIVATE Eigen3::Eigen NLopt::nlopt ${FFTW3_LIB} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_CORE})
 
 set(OTF_VERSION_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/otforce.map)
 target_link_options(otforce PRIVATE "LINKER:--version-script=${OTF_VERSION_SCRIPT}")

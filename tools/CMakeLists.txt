@@ -1,16 +1,11 @@
 # Command-line tools. They use libotforce only through its public C API, like any lab's code.
-# OpenCV draws the --plot PNGs. Debian's -dev packages for single modules ship no CMake
-# package, so find the headers and the three libraries directly.
-find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-find_library(OPENCV_CORE_LIB opencv_core REQUIRED)
-find_library(OPENCV_IMGPROC_LIB opencv_imgproc REQUIRED)
-find_library(OPENCV_IMGCODECS_LIB opencv_imgcodecs REQUIRED)
+# OpenCV (found at the top level) draws the --plot PNGs.
 
 add_library(otf_cli STATIC cli/cli.cpp cli/progress.cpp cli/csv.cpp cli/plot.cpp)
 target_include_directories(otf_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_include_directories(otf_cli SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+target_include_directories(otf_cli SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
 target_link_libraries(otf_cli PUBLIC otforce::otforce
-  PRIVATE ${OPENCV_IMGCODECS_LIB} ${OPENCV_IMGPROC_LIB} ${OPENCV_CORE_LIB})
+  PRIVATE ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_CORE})
 
 add_executable(otf-calibrate otf-calibrate/main.cpp otf-calibrate/fits.cpp)
 target_link_libraries(otf-calibrate PRIVATE otf_cli)
@@ -52,3 +47,13 @@ install(TARGETS otf-stage otf-haptic RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
 add_executable(otf-bench-drivers otf-bench-drivers/main.cpp)
 target_link_libraries(otf-bench-drivers PRIVATE otforce::otforce_drivers)
 add_dependencies(otf-bench-drivers otf-emu)
+
+# otf-vision reads and writes images with OpenCV's imgcodecs (and videos with videoio) and
+# JSON with nlohmann-json; the library's vision API does the rest.
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(otf-vision otf-vision/main.cpp)
+target_include_directories(otf-vision SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
+target_link_libraries(otf-vision PRIVATE otf_cli nlohmann_json::nlohmann_json
+  ${OTF_OPENCV_VIDEOIO} ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_CORE})
+
+install(TARGETS otf-vision RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -17,5 +17,6 @@
 #include "otforce/trap.h"
 #include "otforce/learning.h"
 #include "otforce/calibration.h"
+#include "otforce/vision.h"
 
 #endif /* OTFORCE_OTFORCE_H */
