@@ -18,7 +18,7 @@ target_link_libraries(otf-learn PRIVATE otf_cli)
 install(TARGETS otf-calibrate otf-learn RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # The simulated rig: the operator model and the paper's experiments.
-add_library(otf_sim STATIC sim/operator.cpp sim/experiments.cpp)
+add_library(otf_sim STATIC sim/operator.cpp sim/world.cpp sim/experiments.cpp)
 target_include_directories(otf_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(otf_sim PUBLIC otforce::otforce Eigen3::Eigen)
 
@@ -57,3 +57,12 @@ target_link_libraries(otf-vision PRIVATE otf_cli nlohmann_json::nlohmann_json
   ${OTF_OPENCV_VIDEOIO} ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_CORE})
 
 install(TARGETS otf-vision RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# otf-teleop, the main job: the loops over the devices, vision, and the bird's-eye view.
+find_package(Threads REQUIRED)
+add_executable(otf-teleop otf-teleop/main.cpp otf-teleop/view.cpp)
+target_include_directories(otf-teleop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(otf-teleop SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
+target_link_libraries(otf-teleop PRIVATE otf_cli otf_sim otforce::otforce_drivers nlohmann_json::nlohmann_json Threads::Threads
+  ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_CORE})
+install(TARGETS otf-teleop RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "otforce/otforce.h"
+#include "sim/world.hpp"
 
 namespace otf::sim {
 
@@ -26,7 +27,6 @@ struct Free {
     void operator()(otf_guidance* p) const { otf_guidance_free(p); }
     void operator()(otf_governor* p) const { otf_governor_free(p); }
     void operator()(otf_teleop* p) const { otf_teleop_free(p); }
-    void operator()(otf_trap* p) const { otf_trap_free(p); }
 };
 template <class T>
 using Owned = std::unique_ptr<T, Free>;
@@ -186,14 +186,10 @@ std::vector<ExperimentTwoSphere> run_experiment_two(Condition condition, std::ui
         check(otf_scene_commit(scene.get()));
         const Eigen::Vector3d site = anchor + (r_a + r_b) * direction;
 
-        otf_trap_options trap_options;
-        check(otf_trap_options_init(&trap_options, sizeof trap_options));
-        trap_options.radius_um = r_b;
-        trap_options.height_um = focus_um;
-        Owned<otf_trap> trap = make<otf_trap>(otf_trap_new, static_cast<const otf_trap_options*>(&trap_options));
-        check(otf_trap_seed(trap.get(), seed * 2 + static_cast<std::uint64_t>(k)));
-
         Loop loop(scene.get(), start, Eigen::Vector3d(100, 100, 50));
+        WorldSphere bead{1, false, start, r_b, false}, fixed{2, true, anchor, r_a, false};
+        World world({bead, fixed}, loop.beam_um, seed * 2 + static_cast<std::uint64_t>(k));
+        if (world.trap(loop.beam_um - start) != 1) throw std::logic_error("the bead is not under the beam");
         // The camera shows x and y only: the operator aims at the site's image, not its z.
         OperatorParams blind_z = hand_params;
         blind_z.sees_z = false;
@@ -202,46 +198,25 @@ std::vector<ExperimentTwoSphere> run_experiment_two(Condition condition, std::ui
         const Eigen::Vector3d goal_mm = stylus_goal(start, site);
 
         ExperimentTwoSphere sphere;
-        Eigen::Vector3d offset = Eigen::Vector3d::Zero(), force = Eigen::Vector3d::Zero();
-        Eigen::Vector3d stage = loop.beam_um - start;
-        double contact_s = 0;
+        Eigen::Vector3d force = Eigen::Vector3d::Zero();
         for (double t = 0; t < 60.0; t += dt_s) {
             hand.step(goal_mm, force, dt_s);
             const otf_teleop_output out = loop.tick(t, hand);
             force = displayed(condition, out);
-            const Eigen::Vector3d stage_next(out.stage_target_um[0], out.stage_target_um[1], out.stage_target_um[2]);
-            const Eigen::Vector3d stage_velocity = (stage_next - stage) / dt_s;
-            stage = stage_next;
-            check(otf_trap_step(offset.data(), 1, trap.get(), offset.data(), stage_velocity.data(), dt_s));
-            const Eigen::Vector3d beam_sample = loop.beam_um - stage;
-            Eigen::Vector3d bead = beam_sample + offset;
-            // The glass and the anchor are solid: a bead pushed into them stays on their
-            // surface and presses.
-            if (bead.z() < r_b) bead.z() = r_b;
-            const Eigen::Vector3d from_anchor = bead - anchor;
-            if (from_anchor.norm() < r_a + r_b) {
-                bead = anchor + from_anchor.normalized() * (r_a + r_b);
-                contact_s += dt_s;
-            }
-            offset = bead - beam_sample;
-            std::int32_t escaped = 0;
-            check(otf_trap_escaped(&escaped, trap.get(), offset.data()));
-            if (escaped) {
-                sphere.escaped = true;
-                sphere.time_s = t;
-                break;
-            }
-            // "Attached ... by light pushing" (paper section 8.2): 50 ms of contact binds.
-            if (contact_s >= 0.05) {
-                sphere.bound = true;
-                sphere.time_s = t;
-                const Eigen::Vector3d bound = bead - anchor;
+            const WorldEvent event =
+                world.step(Eigen::Vector3d(out.stage_target_um[0], out.stage_target_um[1], out.stage_target_um[2]), dt_s);
+            if (event == WorldEvent::none) continue;
+            sphere.time_s = t;
+            sphere.escaped = event == WorldEvent::escaped;
+            sphere.bound = event == WorldEvent::bound;
+            if (sphere.bound) {
+                const Eigen::Vector3d bound = world.spheres()[0].position_um - anchor;
                 sphere.angle_deviation_deg = std::fabs(std::atan2(direction.x() * bound.y() - direction.y() * bound.x(),
-                                                                  direction.dot(Eigen::Vector3d(bound.x(), bound.y(), 0)))) *
+                                                                  direction.x() * bound.x() + direction.y() * bound.y())) *
                                              180 / pi;
                 sphere.elevation_difference_um = std::fabs(bound.z());
-                break;
             }
+            break;
         }
         result.push_back(sphere);
     }
