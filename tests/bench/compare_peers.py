@@ -2,7 +2,8 @@
 """Issue 5's comparison: libotforce's detector against trackpy (locate, and locate followed
 by refine_leastsq) and OpenCV's HoughCircles, on the same synthetic frames, at SNR 5, 20
 and 100. The frames and their truth come from bench_vision --write; libotforce's figures
-are bench_vision's own, measured on those frames in the same run.
+are bench_vision's own, measured on those frames in the same run. Times are CPU time of
+the one thread that does the work (time.thread_time here, CLOCK_THREAD_CPUTIME_ID there).
 
 The peers are installed into a virtual environment that this script creates (pip from
 PyPI). Prints one JSON object; --markdown also prints the README table.
@@ -17,20 +18,19 @@ import sys
 import tempfile
 import time
 
-PEERS = ["trackpy==0.7", "opencv-python-headless", "numpy", "pandas", "scipy"]
+# numba is trackpy's fast engine (engine="auto" picks it).
+PEERS = ["trackpy==0.7", "numba", "opencv-python-headless", "numpy", "pandas", "scipy"]
 
 
 def ensure_venv(venv):
-    """Re-runs this script inside `venv`, creating it and installing the peers first."""
+    """Runs this script inside `venv` (creating it first), with the peers installed."""
     python = os.path.join(venv, "bin", "python")
-    if os.path.realpath(sys.prefix) == os.path.realpath(venv):
-        return
-    if not os.path.exists(python):
-        print(f"compare_peers.py: creating {venv} and installing {' '.join(PEERS)}",
-              file=sys.stderr)
-        subprocess.run([sys.executable, "-m", "venv", venv], check=True)
-    subprocess.run([python, "-m", "pip", "install", "-q", *PEERS], check=True)
-    os.execv(python, [python, *sys.argv])
+    if os.path.realpath(sys.prefix) != os.path.realpath(venv):
+        if not os.path.exists(python):
+            print(f"compare_peers.py: creating {venv}", file=sys.stderr)
+            subprocess.run([sys.executable, "-m", "venv", venv], check=True)
+        os.execv(python, [python, *sys.argv])
+    subprocess.run([sys.executable, "-m", "pip", "install", "-q", *PEERS], check=True)
 
 
 def read_pgm16(path):
@@ -99,6 +99,14 @@ def run_peers(directory, frames):
     results = {"trackpy_locate": [], "trackpy_refine_leastsq": [], "opencv_hough": []}
     seconds = {k: 0.0 for k in results}
     n_truth = 0
+    # numba compiles trackpy's kernels on first use: warm them up, untimed, on a corner of
+    # the first frame.
+    warm = read_pgm16(os.path.join(directory, "frame000.pgm"))[:256, :256]
+    w = tp.locate(warm, diameter, separation=13).nlargest(2, "mass")
+    if len(w):
+        w["frame"] = 0
+        w["size"] = 9.0
+        tp.refine_leastsq(w, warm, diameter, fit_function="disc", param_val={"disc_size": 0.8})
     for i in range(frames):
         image = read_pgm16(os.path.join(directory, f"frame{i:03d}.pgm"))
         truth = read_truth(os.path.join(directory, f"frame{i:03d}.csv"))
@@ -106,34 +114,38 @@ def run_peers(directory, frames):
 
         # trackpy: features above a quarter of the typical bright feature's mass. The
         # separation is below a sphere's diameter, else touching pairs lose one sphere.
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         f = tp.locate(image, diameter, separation=13)
         if len(f):
             top = np.sort(f["mass"].to_numpy())[-40:]
             f = f[f["mass"] > 0.25 * np.median(top)]
-        seconds["trackpy_locate"] += time.perf_counter() - t0
+        seconds["trackpy_locate"] += time.thread_time() - t0
         results["trackpy_locate"].append(score(truth, f[["x", "y"]].to_numpy()))
 
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         try:
+            # The disc model, started from the nominal radius (9 px: a 3.6 um sphere at
+            # 0.2 um/px) and a flat top of 0.8 radii: the best of the settings tried (from
+            # locate's radius of gyration, or with 'gauss' or 'ring', it fits worse).
             g = f.copy()
             g["frame"] = 0
-            refined = tp.refine_leastsq(g, [image], diameter, fit_function="disc",
-                                        param_val={"disc_size": 0.5})
+            g["size"] = 9.0
+            refined = tp.refine_leastsq(g, image, diameter, fit_function="disc",
+                                        param_val={"disc_size": 0.8})
             xy = refined[["x", "y"]].to_numpy()
         except Exception as e:  # a peer's failure is reported, not hidden
             print(f"compare_peers.py: refine_leastsq failed: {e}", file=sys.stderr)
             xy = np.zeros((0, 2))
-        seconds["trackpy_refine_leastsq"] += time.perf_counter() - t0
+        seconds["trackpy_refine_leastsq"] += time.thread_time() - t0
         results["trackpy_refine_leastsq"].append(score(truth, xy))
 
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         lo, hi = np.percentile(image, [0.5, 99.9])
         img8 = np.clip((image - lo) * 255.0 / max(hi - lo, 1), 0, 255).astype(np.uint8)
         img8 = cv2.GaussianBlur(img8, (5, 5), 1.0)
         circles = cv2.HoughCircles(img8, cv2.HOUGH_GRADIENT, dp=1, minDist=14, param1=60,
                                    param2=14, minRadius=6, maxRadius=12)
-        seconds["opencv_hough"] += time.perf_counter() - t0
+        seconds["opencv_hough"] += time.thread_time() - t0
         c = circles[0] if circles is not None else np.zeros((0, 3))
         results["opencv_hough"].append(score(truth, c[:, :2], c[:, 2]))
     # refine_leastsq's time includes the locate it starts from
@@ -159,7 +171,7 @@ def main():
                  "--write", directory], check=True, capture_output=True, text=True).stdout)
             entry = {"libotforce": {k: ours[k] for k in (
                 "recall", "precision", "centre_rms_isolated_px", "centre_rms_touching_px",
-                "radius_rms_px", "ms_per_frame")}}
+                "radius_rms_px", "classification", "ms_per_frame")}}
             entry.update(run_peers(directory, args.frames))
             report["snr"][str(snr)] = entry
     print(json.dumps(report, indent=1))

@@ -256,6 +256,16 @@ START_TEST(empty_frames_give_no_spheres) {
     count = 99;
     OTF_ASSERT_OK(otf_vision_detect(&count, vision, &one, 1, 1, 2, OTF_PIXEL_GRAY16));
     ck_assert_uint_eq(count, 0);
+    /* a bright smear far larger than any sphere in range is no sphere */
+    {
+        int x, y;
+        render(frame, &o, NULL, 0);
+        for (y = 40; y < 200; ++y)
+            for (x = 30; x < 220; ++x) frame[y * SIDE + x] += 800;
+        count = 99;
+        OTF_ASSERT_OK(otf_vision_detect(&count, vision, frame, SIDE, SIDE, SIDE * 2, OTF_PIXEL_GRAY16));
+        ck_assert_uint_eq(count, 0);
+    }
     otf_vision_free(vision);
 }
 END_TEST
@@ -373,6 +383,7 @@ START_TEST(bad_frames_are_refused) {
     otf_sphere out[1];
     size_t count = 42;
     OTF_ASSERT_OK(otf_vision_new(&vision, NULL));
+    OTF_ASSERT_FAILS(otf_vision_classify(vision, frame, SIDE, SIDE, SIDE * 2, 16), OTF_E_INVALID_ARG, "otf_vision_detect");
     OTF_ASSERT_FAILS(otf_vision_detect(NULL, vision, frame, SIDE, SIDE, SIDE * 2, 16), OTF_E_NULL, "out_count");
     OTF_ASSERT_FAILS(otf_vision_detect(&count, NULL, frame, SIDE, SIDE, SIDE * 2, 16), OTF_E_NULL, "vision");
     OTF_ASSERT_FAILS(otf_vision_detect(&count, vision, NULL, SIDE, SIDE, SIDE * 2, 16), OTF_E_NULL, "pixels");

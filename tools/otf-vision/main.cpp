@@ -173,14 +173,14 @@ int32_t kind_from_name(const std::string& name) {
     throw InputError("kind is '" + name + "'; it must be anchor, mobile or unknown");
 }
 
-// The frame scaled to 8-bit colour for drawing, its display range from the 0.1 % to the
-// 99.9 % quantile so a dim frame is still visible.
+// The frame scaled to 8-bit colour for drawing, its display range from the 0.1 % quantile
+// to the maximum, so a dim frame is visible and bright spheres keep their contrast.
 cv::Mat display_copy(const cv::Mat& frame) {
     cv::Mat f;
     frame.convertTo(f, CV_32F);
     std::vector<float> values(f.begin<float>(), f.end<float>());
     std::sort(values.begin(), values.end());
-    const float lo = values[values.size() / 1000], hi = values[values.size() - 1 - values.size() / 1000];
+    const float lo = values[values.size() / 1000], hi = values.back();
     cv::Mat gray;
     f.convertTo(gray, CV_8U, hi > lo ? 255.0 / (hi - lo) : 1.0, hi > lo ? -lo * 255.0 / (hi - lo) : 0.0);
     cv::Mat colour;
@@ -208,13 +208,14 @@ void write_overlay(const std::string& path, const cv::Mat& frame,
         // Sub-pixel drawing: 4 fractional bits.
         const cv::Point centre(cvRound(s.x_px * 16), cvRound(s.y_px * 16));
         cv::circle(canvas, centre, cvRound(s.radius_px * 16), colour, 1, cv::LINE_AA, 4);
-        cv::drawMarker(canvas, cv::Point(cvRound(s.x_px), cvRound(s.y_px)), colour,
-                       cv::MARKER_CROSS, 5, 1);
-        const std::string label = std::to_string(s.id) + " " + kind_name(s.kind)[0];
-        // Above the circle's top left, clear of a neighbour touching it at the side.
+        // Id and kind letter inside the circle, clear of any touching neighbour, in black on
+        // the bright disc.
+        const std::string label = std::to_string(s.id) + kind_name(s.kind)[0];
+        int baseline = 0;
+        const cv::Size text = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, 0.3, 1, &baseline);
         cv::putText(canvas, label,
-                    cv::Point(cvRound(s.x_px - s.radius_px), cvRound(s.y_px - s.radius_px - 3)),
-                    cv::FONT_HERSHEY_SIMPLEX, 0.4, colour, 1, cv::LINE_AA);
+                    cv::Point(cvRound(s.x_px - text.width / 2.0), cvRound(s.y_px + text.height / 2.0)),
+                    cv::FONT_HERSHEY_SIMPLEX, 0.3, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     }
     write_image(path, canvas);
 }

@@ -212,9 +212,14 @@ std::size_t Detector::detect(const FrameView& frame) {
         std::vector<cv::Point2d> peaks;
         std::vector<double> extents;
         component_seeds(labels, label, rect, 0.3 * min_r, peaks, extents);
-        for (std::size_t i = 0; i < peaks.size(); ++i)
+        // The mask reaches at most a few PSF widths past a sphere's edge: a component
+        // with a wider part (a smear, a saturated region) is not made of spheres in range,
+        // its corners included, and fitting it would cost a window of its size.
+        if (!extents.empty() && 2.0 * extents[0] > 1.5 * max_r + 6.0) continue;
+        for (std::size_t i = 0; i < peaks.size(); ++i) {
             seeds.push_back(start_of(frame, {2.0 * peaks[i].x + 0.5, 2.0 * peaks[i].y + 0.5},
                                      2.0 * extents[i], level.median));
+        }
     }
 
     // Spheres whose fit windows overlap are fitted together (union-find over the seeds).
@@ -330,6 +335,9 @@ std::size_t Detector::detect(const FrameView& frame) {
 
 void Detector::classify_fluorescence(const FrameView& frame) {
     const cv::Mat half = half_resolution(frame);
+    if (width_ == 0)
+        throw Error(OTF_E_INVALID_ARG, "no frame has been detected yet: call otf_vision_detect "
+                                       "on the detection frame first");
     if (frame.width != width_ || frame.height != height_)
         throw Error(OTF_E_INVALID_ARG,
                     "the fluorescence frame is " + std::to_string(frame.width) + " x " +
