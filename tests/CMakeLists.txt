@@ -109,7 +109,7 @@ set(VISION_DATA ${CMAKE_CURRENT_SOURCE_DIR}/tools/data)
 set(VISION_WORK ${CMAKE_CURRENT_BINARY_DIR}/vision-work)
 file(MAKE_DIRECTORY ${VISION_WORK})
 add_test(NAME tools.vision_render
-         COMMAND sh -c "\"$1\" render \"$2/scene.json\" -o \"$3/frame.png\" --seed 4 && \"$1\" render \"$2/scene.json\" -o \"$3/frame.tiff\" --seed 5 && \"$1\" render \"$2/scene.json\" -o \"$3/frame8.png\" --seed 6 --8bit && \"$1\" render \"$2/empty.json\" -o \"$3/empty.png\""
+         COMMAND sh -c "\"$1\" render \"$2/scene.json\" -o \"$3/frame.png\" --seed 4 && \"$1\" render \"$2/scene.json\" -o \"$3/frame.tiff\" --seed 5 && \"$1\" render \"$2/scene.json\" -o \"$3/frame8.png\" --seed 6 --8bit && \"$1\" render \"$2/empty.json\" -o \"$3/empty.png\" && \"$1\" render \"$2/glow.json\" -o \"$3/glow.png\" --seed 7"
                  sh ${VISION} ${VISION_DATA} ${VISION_WORK})
 set_tests_properties(tools.vision_render PROPERTIES LABELS tools FIXTURES_SETUP vision_frames)
 function(otf_vision_test name code pattern)
@@ -131,6 +131,12 @@ otf_vision_test(vision_detect_8bit 0 "\"id\":2,\"x_px\":68\\.[23]"
   ${VISION} detect ${VISION_WORK}/frame8.png --json)
 otf_vision_test(vision_pixel_size 0 "\"x_um\":5\\.0[0-9]*"
   ${VISION} detect ${VISION_WORK}/frame.png --json --pixel-size-um 0.1)
+# Only sphere 2 glows in the fluorescence frame: it is the anchor, the others are mobile.
+otf_vision_test(vision_fluorescence 0
+  "\"id\":1,[^}]*\"kind\":\"mobile\"[^}]*\},\{\"id\":2,[^}]*\"kind\":\"anchor\"[^}]*\},\{\"id\":3,[^}]*\"kind\":\"mobile\""
+  ${VISION} detect ${VISION_WORK}/frame.png --fluorescence ${VISION_WORK}/glow.png --json)
+otf_vision_test(vision_fluorescence_size 3 "the fluorescence frame is 64 x 48"
+  ${VISION} detect ${VISION_WORK}/frame.png --fluorescence ${VISION_WORK}/empty.png)
 otf_vision_test(vision_empty_frame 0 "^\\{\"width\":64,\"height\":48,\"spheres\":\\[\\]\\}$"
   ${VISION} detect ${VISION_WORK}/empty.png --json)
 otf_vision_test(vision_track_trapped 0 "^2,3,[a-z]+,140\\.[0-9]+,110\\.[0-9]+,8\\.[0-9]+,1,1$"
