@@ -434,3 +434,26 @@ otf_tool_test(vision_unknown_command 2 "unknown command 'find'" ${VISION} find x
 otf_tool_test(vision_unknown_option 2 "unknown option '--radius'" ${VISION} detect x.png --radius 3)
 otf_tool_test(vision_two_formats 2 "choose --json or --csv" ${VISION} detect x.png --json --csv)
 otf_tool_test(vision_half_beam 2 "give both --beam-x-px and --beam-y-px" ${VISION} track x.png --beam-x-px 3)
+
+# otf-teleop, the main job, headless on the simulated rig; and otf-sim's experiments.
+set(TELEOP $<TARGET_FILE:otf-teleop>)
+add_test(NAME tools.teleop_session
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/teleop_session.sh ${TELEOP}
+                 ${CMAKE_CURRENT_BINARY_DIR}/teleop-session --duration-s 15)
+add_test(NAME tools.teleop_visual_only
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/teleop_session.sh ${TELEOP}
+                 ${CMAKE_CURRENT_BINARY_DIR}/teleop-visual --duration-s 15 --condition V --seed 2)
+set_tests_properties(tools.teleop_session tools.teleop_visual_only PROPERTIES LABELS tools)
+otf_tool_test(teleop_help 0 "^usage: otf-teleop" ${TELEOP} --help)
+otf_tool_test(teleop_bad_condition 2 "--condition takes V\\+H or V" ${TELEOP} --condition H)
+otf_tool_test(teleop_bad_stage 3 "unknown stage scheme" ${TELEOP} --stage bogus:)
+otf_tool_test(teleop_missing_task 3 "cannot open" ${TELEOP} --task ${CMAKE_CURRENT_SOURCE_DIR}/data/nonexistent.json)
+otf_tool_test(teleop_bad_task 3 "missing \"anchor_id\"" ${TELEOP} --task ${CMAKE_CURRENT_SOURCE_DIR}/data/bad/task_no_anchor.json)
+set(SIM $<TARGET_FILE:otf-sim>)
+otf_tool_test(sim_experiment1 0 "\"conditions\": \\{\"V\": \\{\"completion_time_s\": \\{\"mean\": [0-9.e+-]+, \"sd\": [0-9.e+-]+\\}.*\"V\\+H\": \\{\"completion_time_s\""
+              ${SIM} experiment1 --trials 3 --json --plot ${CMAKE_CURRENT_BINARY_DIR}/experiment1.png)
+otf_tool_test(sim_experiment2 0 "\"V\\+H\": \\{\"success_rate\": \\{\"mean\": [0-9.]+"
+              ${SIM} experiment2 --trials 3 --json)
+otf_tool_test(sim_table 0 "binding: max angular deviation" ${SIM} experiment1 --trials 2)
+otf_tool_test(sim_bad_trials 2 "--trials takes a whole number" ${SIM} experiment1 --trials 0)
+otf_tool_test(sim_unknown 2 "unknown command 'experiment3'" ${SIM} experiment3)

@@ -42,7 +42,7 @@ using Eigen::Vector3d;
 
 constexpr double period_s = 0.001;   // the 1 kHz haptic loop
 constexpr double pixel_size_um = 0.2;  // SPEC section 2
-constexpr int frame_px = 512;
+constexpr int frame_px = 384;  // 77 um across: the specimen, with room to steer
 
 const char* const usage_text =
     "usage: otf-teleop [--haptic URI] [--stage URI] [--camera URI] [--task TASK.json]\n"
@@ -126,7 +126,7 @@ std::vector<otf::sim::WorldSphere> default_specimen() {
     for (const auto& o : others) s.push_back({id++, false, Vector3d(o[0], o[1], o[2]), o[2], false});
     return s;
 }
-const Vector3d default_beam_camera_um(60, 60, 41.925);
+const Vector3d default_beam_camera_um(50, 50, 41.925);
 
 // --- devices -------------------------------------------------------------------------
 
@@ -397,7 +397,8 @@ void update_from_frame(Session& s, const Frame& f, bool first) {
 otf::teleop::ViewState view_state(Session& s, double t, const std::string& status) {
     otf::teleop::ViewState v;
     std::lock_guard<std::mutex> lock(s.view_mutex);
-    for (const auto& [id, sphere] : s.spheres) v.spheres.push_back({id, sphere.role, sphere.position_um, sphere.radius_um});
+    for (const auto& [id, sphere] : s.spheres)
+        if (sphere.role != OTF_ROLE_TRAPPED) v.spheres.push_back({id, sphere.role, sphere.position_um, sphere.radius_um});
     v.sites_um = s.sites_um;
     v.trapped_um = Vector3d(s.trapped_x.load(), s.trapped_y.load(), s.trapped_z.load());
     v.trapped_radius_um = s.trapped_radius_um;
@@ -443,6 +444,8 @@ int main(int argc, char** argv) {
         std::FILE* out = json ? stderr : stdout;  // with --json, the narrative goes to stderr
 
         Session s;
+        const std::optional<Task> given_task =
+            args.has("task") ? std::optional<Task>(task_from_json(args.text("task", ""))) : std::nullopt;
         const std::string stage_uri = args.text("stage", "sim:");
         const bool simulated = stage_uri.rfind("sim:", 0) == 0;
         if (simulated) s.world = std::make_unique<otf::sim::World>(default_specimen(), s.beam_camera_um, seed);
@@ -501,8 +504,8 @@ int main(int argc, char** argv) {
                          sp.position_um.x(), sp.position_um.y(), sp.radius_um, id == under_beam ? "  (under the beam)" : "");
 
         // 2. The task.
-        if (args.has("task")) {
-            s.task = task_from_json(args.text("task", ""));
+        if (given_task) {
+            s.task = *given_task;
         } else {
             s.task.trapped_id = under_beam;
             double best = HUGE_VAL;
@@ -562,6 +565,7 @@ int main(int argc, char** argv) {
 
         // 5. The loops: stage stream, camera thread, haptic thread; the keys here.
         check_driver(otf_stage_stream_start(s.stage.get()));
+        std::vector<double> camera_grab_s, camera_vision_s;  // the camera thread's alone
         std::thread camera_thread([&] {
             // Above ordinary processes, below the haptic thread: it holds the specimen's and
             // the scene's writer locks only briefly, and must not be preempted holding them.
@@ -572,8 +576,12 @@ int main(int argc, char** argv) {
             while (!s.stop) {
                 const double next = monotonic_s() + 1.0 / 30;
                 try {
+                    const double began = monotonic_s();
                     s.camera->grab(&f, simulated ? s.world->stage_um() : stage_now(s));
+                    const double grabbed = monotonic_s();
                     update_from_frame(s, f, false);
+                    camera_grab_s.push_back(grabbed - began);
+                    camera_vision_s.push_back(monotonic_s() - grabbed);
                 } catch (const std::exception& e) {
                     std::fprintf(stderr, "otf-teleop: camera: %s\n", e.what());  // stale: the watchdog acts
                 }
@@ -588,6 +596,8 @@ int main(int argc, char** argv) {
         std::string outcome = "time limit";
         const bool display_forces = condition == "V+H";
         std::string haptic_failure;
+        long faulted_ticks = 0;
+        const bool auto_engage = !(isatty(STDIN_FILENO) == 1 && !s.stylus->simulated());
         std::thread haptic_thread([&] {
           try {
             sched_param param{};
@@ -600,6 +610,7 @@ int main(int argc, char** argv) {
             std::uint64_t moves_seen = 0;
             double moves_changed_s = t0;
             const char* event = "";
+            double healthy_s = 0;
             while (!s.stop) {
                 timespec wake{static_cast<time_t>(next), static_cast<long>((next - std::floor(next)) * 1e9)};
                 clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake, nullptr);
@@ -644,6 +655,14 @@ int main(int argc, char** argv) {
                 otf_teleop_output o{};
                 o.struct_size = sizeof o;
                 otf_teleop_tick(&o, s.teleop.get(), &in);
+                if (o.flags & OTF_TELEOP_FAULTED) {
+                    ++faulted_ticks;
+                    // The simulated operator presses S again once the devices have been
+                    // healthy for 0.2 s, as a person would after a fault.
+                    const bool healthy = in.faults == 0 && in.camera_age_s < to.camera_stale_s && in.stage_age_s < to.stage_stale_s;
+                    healthy_s = healthy ? healthy_s + dt : 0.0;
+                    if (auto_engage && healthy_s > 0.2) s.engage = true, healthy_s = 0;
+                }
                 const Vector3d force(o.force_N[0], o.force_N[1], o.force_N[2]);
                 if (!s.stylus->display(display_forces ? force : Vector3d::Zero())) in.faults |= OTF_TELEOP_FAULT_HAPTIC;
                 stats.max_force_step_N = std::max(stats.max_force_step_N, (force - last_force).norm());
@@ -698,7 +717,7 @@ int main(int argc, char** argv) {
         });
 
         // The keys: a terminal gets the paper's keys; otherwise the session runs itself.
-        const bool terminal = isatty(STDIN_FILENO) == 1 && !s.stylus->simulated();
+        const bool terminal = !auto_engage;
         termios saved{};
         if (terminal && tcgetattr(STDIN_FILENO, &saved) == 0) {
             termios raw = saved;
@@ -765,9 +784,12 @@ int main(int argc, char** argv) {
         if (json) {
             std::printf("{\"outcome\": \"%s\", \"condition\": \"%s\", \"ticks\": %zu, \"realtime\": %s, "
                         "\"period_median_ms\": %.4f, \"period_p99_ms\": %.4f, \"period_p999_ms\": %.4f, \"period_max_ms\": %.4f, "
-                        "\"within_0_2_ms_share\": %.5f, \"missed_deadlines\": %ld, \"max_force_step_N\": %.5f",
+                        "\"within_0_2_ms_share\": %.5f, \"missed_deadlines\": %ld, \"faulted_ticks\": %ld, \"max_force_step_N\": %.5f, "
+                        "\"camera_frames\": %zu, \"camera_grab_median_ms\": %.2f, \"vision_median_ms\": %.2f, \"vision_max_ms\": %.2f",
                         outcome.c_str(), condition.c_str(), stats.periods_s.size(), stats.realtime ? "true" : "false", p50 * 1e3,
-                        p99 * 1e3, p999 * 1e3, worst * 1e3, within_share, stats.missed, stats.max_force_step_N);
+                        p99 * 1e3, p999 * 1e3, worst * 1e3, within_share, stats.missed, faulted_ticks, stats.max_force_step_N, camera_vision_s.size(),
+                        quantile(camera_grab_s, 0.5) * 1e3, quantile(camera_vision_s, 0.5) * 1e3,
+                        camera_vision_s.empty() ? NAN : *std::max_element(camera_vision_s.begin(), camera_vision_s.end()) * 1e3);
             if (measured)
                 std::printf(", \"completion_time_s\": %.4f, \"steering_contact_s\": %.4f, \"steering_max_penetration_um\": %.4f, "
                             "\"binding_contact_s\": %.4f, \"binding_max_penetration_um\": %.4f, \"binding_max_angle_deg\": %.4f, "
@@ -781,7 +803,8 @@ int main(int argc, char** argv) {
                         stats.realtime ? "yes" : "no");
             std::printf("haptic period: median %.3f ms, p99 %.3f ms, p99.9 %.3f ms, max %.3f ms; %.2f %% within 1 +- 0.2 ms\n",
                         p50 * 1e3, p99 * 1e3, p999 * 1e3, worst * 1e3, 100 * within_share);
-            std::printf("largest force step between ticks: %.4f N\n", stats.max_force_step_N);
+            std::printf("largest force step between ticks: %.4f N; ticks under a fault (zero force, stage held): %ld\n",
+                        stats.max_force_step_N, faulted_ticks);
             if (measured) {
                 std::printf("\ntrial measures (paper section 8)\n");
                 std::printf("  completion time                 %8.3f s\n", m.completion_time_s);
