@@ -64,5 +64,5 @@ add_executable(otf-teleop otf-teleop/main.cpp otf-teleop/view.cpp)
 target_include_directories(otf-teleop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(otf-teleop SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
 target_link_libraries(otf-teleop PRIVATE otf_cli otf_sim otforce::otforce_drivers nlohmann_json::nlohmann_json Threads::Threads
-  ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_CORE})
+  ${OTF_OPENCV_HIGHGUI} ${OTF_OPENCV_VIDEOIO} ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_CORE})
 install(TARGETS otf-teleop RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

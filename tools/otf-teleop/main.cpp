@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <fstream>
@@ -47,7 +48,8 @@ constexpr int frame_px = 384;  // 77 um across: the specimen, with room to steer
 const char* const usage_text =
     "usage: otf-teleop [--haptic URI] [--stage URI] [--camera URI] [--task TASK.json]\n"
     "                  [--duration-s T] [--condition V+H|V] [--log TRIAL.csv] [--view VIEW.png]\n"
-    "                  [--snapshots DIR] [--seed S] [--json] [--no-realtime]\n"
+    "                  [--snapshots DIR] [--video F.avi] [--window] [--seed S] [--json]\n"
+    "                  [--no-realtime]\n"
     "\n"
     "Haptic teleoperation of an optical trap: steer the trapped sphere to a binding site of an\n"
     "anchor and bind it there, guided by the potential field, the virtual fixture and the drag.\n"
@@ -66,6 +68,8 @@ const char* const usage_text =
     "  --log F.csv       the trial log, one row per haptic tick (format: README)\n"
     "  --view F.png      the bird's-eye view at the end\n"
     "  --snapshots DIR   a bird's-eye PNG every second\n"
+    "  --video F.avi     the bird's-eye view as a video (Motion JPEG, 20 frames per second)\n"
+    "  --window          show the bird's-eye view in a window, where a display exists\n"
     "  --json            the session report as one JSON object\n"
     "  --no-realtime     do not ask for SCHED_FIFO for the haptic thread\n"
     "\n"
@@ -431,8 +435,9 @@ int main(int argc, char** argv) {
             std::printf("otf-teleop (otforce) %s\n", otf_version_string());
             return otf::cli::exit_ok;
         }
-        const otf::cli::Args args(words, {"haptic", "stage", "camera", "task", "duration-s", "condition", "log", "view", "snapshots", "seed"},
-                                  {"json", "no-realtime"});
+        const otf::cli::Args args(words, {"haptic", "stage", "camera", "task", "duration-s", "condition", "log", "view", "snapshots",
+                                         "seed", "video"},
+                                  {"json", "no-realtime", "window"});
         const double duration_s = args.number("duration-s", 30.0);
         if (!(duration_s > 0 && duration_s <= 3600)) throw otf::cli::UsageError("--duration-s must be in (0, 3600]");
         const std::string condition = args.text("condition", "V+H");
@@ -729,6 +734,12 @@ int main(int argc, char** argv) {
         } else {
             s.engage = true;  // the simulated operator selects the trapped sphere at once
         }
+        // The window only where a display exists (the paper's simulation window); a video on
+        // request.
+        const bool window = args.flag("window") && std::getenv("DISPLAY") != nullptr;
+        if (args.flag("window") && !window) std::fprintf(stderr, "otf-teleop: no display: --window ignored\n");
+        otf::teleop::ViewOutputs outputs(window, args.text("video", ""));
+        double last_frame = monotonic_s();
         double last_snapshot = monotonic_s();
         int snapshot_index = 1;
         const double started = monotonic_s();
@@ -748,6 +759,14 @@ int main(int argc, char** argv) {
                 }
             } else {
                 std::this_thread::sleep_for(std::chrono::milliseconds(50));
+            }
+            if (outputs.any() && monotonic_s() - last_frame >= 0.05) {
+                last_frame = monotonic_s();
+                const int key = outputs.show(view_state(s, last_frame - started, "steering"));
+                if (key == 'q') s.stop = true;
+                if (key == 'c') s.clutch = true;
+                if (key == 's') s.engage = true;
+                if (key == 'd') s.drop = true;
             }
             if (!snapshots.empty() && monotonic_s() - last_snapshot >= 1.0) {
                 last_snapshot = monotonic_s();

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <opencv2/core.hpp>
+#include <opencv2/highgui.hpp>
+#include <opencv2/videoio.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -12,6 +14,7 @@
 namespace otf::teleop {
 
 namespace {
+
 cv::Scalar bgr(unsigned rgb) { return cv::Scalar(rgb & 0xff, (rgb >> 8) & 0xff, (rgb >> 16) & 0xff); }
 
 // The paper's colours (Fig. 9): anchor light blue, mobile dark blue, obstacles green,
@@ -24,11 +27,11 @@ unsigned colour_of(int role) {
         default: return 0x2ca02c;
     }
 }
-}  // namespace
 
-void save_view(const std::string& path, const ViewState& state, double field_um, int size_px) {
-    if (path.size() < 4 || path.compare(path.size() - 4, 4, ".png") != 0)
-        throw std::invalid_argument("the view is written as PNG; '" + path + "' does not end in .png");
+constexpr double field_um = 60.0;
+constexpr int size_px = 720;
+
+cv::Mat draw(const ViewState& state) {
     cv::Mat image(size_px, size_px, CV_8UC3, cv::Scalar(255, 255, 255));
     const double px_per_um = size_px / field_um;
     const Eigen::Vector2d centre = state.trapped_um.head<2>();
@@ -61,7 +64,41 @@ void save_view(const std::string& path, const ViewState& state, double field_um,
     cv::putText(image, state.status, {20, 58}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
     std::snprintf(label, sizeof label, "|F| = %.3f N", state.force_N.norm());
     cv::putText(image, label, {size_px - 200, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.6, bgr(0xff7f0e), 1, cv::LINE_AA);
-    if (!cv::imwrite(path, image)) throw std::runtime_error(path + ": cannot write the view");
+    return image;
+}
+
+}  // namespace
+
+void save_view(const std::string& path, const ViewState& state) {
+    if (path.size() < 4 || path.compare(path.size() - 4, 4, ".png") != 0)
+        throw std::invalid_argument("the view is written as PNG; '" + path + "' does not end in .png");
+    if (!cv::imwrite(path, draw(state))) throw std::runtime_error(path + ": cannot write the view");
+}
+
+struct ViewOutputs::Video {
+    cv::VideoWriter writer;
+};
+
+ViewOutputs::ViewOutputs(bool window, const std::string& video_path) : window_(window) {
+    if (window_) cv::namedWindow("otf-teleop: bird's-eye view", cv::WINDOW_AUTOSIZE);
+    if (video_path.empty()) return;
+    video_ = std::make_unique<Video>();
+    // Motion JPEG in AVI: OpenCV writes it without any codec library.
+    if (!video_->writer.open(video_path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 20.0, cv::Size(size_px, size_px)))
+        throw std::runtime_error(video_path + ": cannot write the video (an .avi name is needed)");
+}
+
+ViewOutputs::~ViewOutputs() {
+    if (window_) cv::destroyAllWindows();
+}
+
+int ViewOutputs::show(const ViewState& state) {
+    const cv::Mat image = draw(state);
+    if (video_) video_->writer.write(image);
+    if (!window_) return 0;
+    cv::imshow("otf-teleop: bird's-eye view", image);
+    const int key = cv::waitKey(1);
+    return key > 0 ? key & 0xff : 0;
 }
 
 }  // namespace otf::teleop

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -26,8 +27,28 @@ struct ViewState {
     std::string status;
 };
 
-// Draws the view centred on the trapped sphere, field_um across, size_px square, and
-// writes it as a PNG; a path that does not end in .png is refused.
-void save_view(const std::string& path, const ViewState& state, double field_um = 60.0, int size_px = 720);
+// Draws the view centred on the trapped sphere, field_um across, size_px square, as a BGR
+// image (the type is cv::Mat; kept opaque here so callers need not include OpenCV).
+class ViewImage;
+
+// Writes the view as a PNG; a path that does not end in .png is refused.
+void save_view(const std::string& path, const ViewState& state);
+
+// An OpenCV window where a display exists, and a video of the session.
+class ViewOutputs {
+public:
+    ViewOutputs(bool window, const std::string& video_path);
+    ~ViewOutputs();
+    ViewOutputs(const ViewOutputs&) = delete;
+    ViewOutputs& operator=(const ViewOutputs&) = delete;
+    bool any() const { return window_ || video_ != nullptr; }
+    // Shows and records one view; returns a key pressed in the window, or 0.
+    int show(const ViewState& state);
+
+private:
+    bool window_;
+    struct Video;
+    std::unique_ptr<Video> video_;
+};
 
 }  // namespace otf::teleop
