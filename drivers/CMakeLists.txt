@@ -41,7 +41,11 @@ target_link_libraries(otforce_drivers PUBLIC otforce::otforce
 
 set(OTF_DRIVERS_VERSION_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/otforce_drivers.map)
 target_link_options(otforce_drivers PRIVATE
-  "LINKER:--version-script=${OTF_DRIVERS_VERSION_SCRIPT}" "LINKER:--no-undefined")
+  "LINKER:--version-script=${OTF_DRIVERS_VERSION_SCRIPT}")
+# As for libotforce: a sanitized clang build leaves the sanitizer runtime to the executable.
+if(NOT (OTF_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang"))
+  target_link_options(otforce_drivers PRIVATE "LINKER:--no-undefined")
+endif()
 set_target_properties(otforce_drivers PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}

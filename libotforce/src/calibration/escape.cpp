@@ -170,7 +170,10 @@ otf_escape_result calibrate_escape(const otf_escape_options& o, const EscapeSamp
             throw Error(OTF_E_INVALID_ARG, where + ": an offset is infinite (NaN marks a lost bead)");
         ramps[s.ramp[i]].order.push_back(i);
     }
-    for (auto& [id, r] : ramps) {
+    for (auto& entry : ramps) {
+        // A named reference, not a structured binding: lambdas below capture it (C++17).
+        const auto id = entry.first;
+        auto& r = entry.second;
         if (r.order.size() < 2)
             throw Error(OTF_E_DOMAIN, "ramp " + std::to_string(id) + " has " +
                                           std::to_string(r.order.size()) +
