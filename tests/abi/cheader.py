@@ -64,9 +64,19 @@ def parse_param(text: str) -> Param:
     return Param(ptype.strip(), name, int(n) if n else 0)
 
 
-def parse(include_dir, umbrella: str = "otforce/otforce.h", generated_dir=None) -> Header:
-    """Reads the umbrella header and, in order, every otforce header it includes."""
+def _declarators(field: str) -> list:
+    """A field declaration with several names (double a, b, c) as one per name."""
+    first, *rest = field.split(",")
+    base = re.match(r"\s*((?:const\s+)?\w+)", first).group(1)
+    return [first] + [f"{base} {name.strip()}" for name in rest]
+
+
+def parse(include_dir, umbrella: str = "otforce/otforce.h", generated_dir=None,
+          extra_dirs=()) -> Header:
+    """Reads the umbrella header and, in order, every otforce header it includes
+    (searched in include_dir, generated_dir, then extra_dirs)."""
     dirs = [pathlib.Path(include_dir)] + ([pathlib.Path(generated_dir)] if generated_dir else [])
+    dirs += [pathlib.Path(d) for d in extra_dirs]
     out = Header()
     order = []
 
@@ -94,7 +104,8 @@ def parse(include_dir, umbrella: str = "otforce/otforce.h", generated_dir=None) 
                     members[k.strip()] = int(v.strip())
             out.enums[m.group(1)] = members
         for m in re.finditer(r"typedef\s+struct\s+(\w+)\s*\{(.*?)\}\s*(\w+)\s*;", code, re.S):
-            out.structs[m.group(1)] = [parse_param(f) for f in m.group(2).split(";") if f.strip()]
+            out.structs[m.group(1)] = [parse_param(d) for f in m.group(2).split(";")
+                                       if f.strip() for d in _declarators(f)]
         for m in re.finditer(r"typedef\s+struct\s+(\w+)\s+(\w+)\s*;", code):
             out.handles.add(m.group(1))
         for m in re.finditer(r"OTF_API\s+([^;]*?)\b(otf_\w+)\s*\(([^;]*?)\)\s*;", code, re.S):
