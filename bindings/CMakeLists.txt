@@ -7,7 +7,8 @@ set(OTF_GENERATED_INCLUDE ${PROJECT_BINARY_DIR}/libotforce/include)
 # loaded first, and the interpreters' own exit-time allocations are not ours to report.
 # libstdc++ is preloaded too: ASan's __cxa_throw interceptor binds to it at start-up, and
 # python3 does not link it (otherwise every exception thrown in libotforce aborts).
-set(OTF_BINDING_ENV "OTFORCE_LIBRARY=$<TARGET_FILE:otforce>")
+set(OTF_BINDING_ENV "OTFORCE_LIBRARY=$<TARGET_FILE:otforce>"
+    "OTFORCE_DRIVERS_LIBRARY=$<TARGET_FILE:otforce_drivers>")
 if(OTF_SANITIZE)
   execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libasan.so
                   OUTPUT_VARIABLE OTF_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)

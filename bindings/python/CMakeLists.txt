@@ -6,6 +6,7 @@ set(OTF_PYTEST_ENV ${OTF_BINDING_ENV}
     "PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}"
     "OTFORCE_INCLUDE=${OTF_PUBLIC_INCLUDE}"
     "OTFORCE_GENERATED_INCLUDE=${OTF_GENERATED_INCLUDE}"
+    "OTFORCE_DRIVERS_INCLUDE=${PROJECT_SOURCE_DIR}/drivers/include"
     "PYTHONDONTWRITEBYTECODE=1")
 add_test(NAME python.pytest
          COMMAND ${OTF_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
@@ -16,7 +17,7 @@ set_tests_properties(python.pytest python.example PROPERTIES
                      LABELS python ENVIRONMENT "${OTF_PYTEST_ENV}")
 
 # pip install into a fresh venv, against the library installed in a scratch prefix.
-list(FILTER OTF_BINDING_ENV EXCLUDE REGEX "^OTFORCE_LIBRARY=")
+list(FILTER OTF_BINDING_ENV EXCLUDE REGEX "^OTFORCE_(DRIVERS_)?LIBRARY=")
 add_test(NAME install.python
          COMMAND sh ${PROJECT_SOURCE_DIR}/tests/install/python.sh ${PROJECT_BINARY_DIR}
                  ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install-work ${OTF_PYTHON})

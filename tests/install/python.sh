@@ -17,7 +17,7 @@ pc=$(dirname "$(find "$prefix" -name otforce.pc | head -n 1)")
 "$work/venv/bin/python" -m pip install -q --no-index --no-build-isolation --no-deps \
   "$package" > "$work/pip.log" 2>&1 || { cat "$work/pip.log"; exit 1; }
 
-unset OTFORCE_LIBRARY
+unset OTFORCE_LIBRARY OTFORCE_DRIVERS_LIBRARY
 cd "$work"
 PKG_CONFIG_PATH="$pc" "$work/venv/bin/python" - "$prefix" <<'PY'
 import os, sys

@@ -3,21 +3,28 @@
 Pure Python over the C ABI (ctypes). The library is found through OTFORCE_LIBRARY, the
 source tree's build directories, pkg-config or the dynamic linker; see _library.py.
 Every failing call raises OtfError with the library's status code and message.
+The device drivers are their own library, loaded by ``from otforce import drivers``.
 """
 __version__ = "0.1.0"
 
 from ._library import (LibraryNotFoundError, OtfError, VersionMismatchError,  # noqa: E402
                        library_version)
-from .enums import (Frame, GoalKernel, GovernorFlag, GuidanceFlag, ObstacleKernel,  # noqa: E402
-                    PlanFallback, PlanOutcome, Role, Shape, SpatialIndex, Status, WallMotion)
+from .enums import (AxisBit, EscapeDistribution, Frame, GoalKernel,  # noqa: E402
+                    GovernorFlag, GuidanceFlag, ObstacleKernel, PlanFallback, PlanOutcome,
+                    Role, Shape, SpatialIndex, Status, TeleopFault, TeleopFlag, WallMotion)
 from . import physics  # noqa: E402
 from .frames import Frames  # noqa: E402
 from .scene import Scene  # noqa: E402
 from .guidance import Forces, Governor, Guidance, Plan  # noqa: E402
+from . import calibration, learning, metrics  # noqa: E402
+from .trap import Trap  # noqa: E402
+from .teleop import Teleop, Tick  # noqa: E402
 
 __all__ = [
     "LibraryNotFoundError", "OtfError", "VersionMismatchError", "library_version",
     "Frame", "GoalKernel", "GovernorFlag", "GuidanceFlag", "ObstacleKernel", "PlanFallback",
     "PlanOutcome", "Role", "Shape", "SpatialIndex", "Status", "WallMotion",
     "physics", "Frames", "Scene", "Guidance", "Governor", "Forces", "Plan",
+    "AxisBit", "EscapeDistribution", "TeleopFault", "TeleopFlag",
+    "calibration", "learning", "metrics", "Trap", "Teleop", "Tick",
 ]

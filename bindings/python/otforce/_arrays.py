@@ -55,3 +55,19 @@ def dptr(a: np.ndarray) -> Any:
 
 def iptr(a: np.ndarray) -> Any:
     return a.ctypes.data_as(c_int32_p)
+
+
+def int32_vector(name: str, value: Any) -> np.ndarray:
+    """A 1-D int32 array of any length."""
+    a = _checked(name, value, np.int32)
+    if a.ndim != 1:
+        raise ValueError(f"{name} has shape {a.shape}; it must be one-dimensional")
+    return a
+
+
+def same_length(*named: Any) -> None:
+    """Arrays that the C call reads with one count must have one length."""
+    lengths = {n: len(a) for n, a in named}
+    if len(set(lengths.values())) > 1:
+        raise ValueError("these arrays must have one length: " +
+                         ", ".join(f"{n} has {k}" for n, k in lengths.items()))

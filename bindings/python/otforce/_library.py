@@ -17,6 +17,7 @@ from typing import Any, Callable, Iterable, List, Optional, Sequence
 from . import __version__
 
 _SONAME = "libotforce.so.0"
+_DRIVERS_SONAME = "libotforce_drivers.so.0"
 
 
 class LibraryNotFoundError(ImportError):
@@ -43,40 +44,44 @@ class OtfError(Exception):
         super().__init__(f"{message} [{self.status_name} ({status})]")
 
 
-def _candidates() -> List[pathlib.Path]:
-    """Where the library may be, in the order tried (after OTFORCE_LIBRARY)."""
+def _candidates(soname: str, subdir: str, pkg: str) -> List[pathlib.Path]:
+    """Where a library may be, in the order tried (after its environment variable)."""
     found: List[pathlib.Path] = []
     # The build tree: this package sits in <source>/bindings/python/otforce.
     source = pathlib.Path(__file__).resolve().parents[3]
-    for build in sorted((source / "build").glob("*/libotforce")):
-        found.append(build / _SONAME)
+    for build in sorted((source / "build").glob(f"*/{subdir}")):
+        found.append(build / soname)
     # An installed prefix: pkg-config knows it (PKG_CONFIG_PATH for a non-system prefix),
     # and so does the environment this package was installed into.
     if shutil.which("pkg-config"):
         try:
-            libdir = subprocess.run(["pkg-config", "--variable=libdir", "otforce"],
+            libdir = subprocess.run(["pkg-config", "--variable=libdir", pkg],
                                     capture_output=True, text=True, timeout=10).stdout.strip()
             if libdir:
-                found.append(pathlib.Path(libdir) / _SONAME)
+                found.append(pathlib.Path(libdir) / soname)
         except (OSError, subprocess.SubprocessError):
             pass
     import sys
     for prefix in {sys.prefix, sys.base_prefix}:
         for libdir in ("lib", "lib64", "lib/x86_64-linux-gnu", "lib/aarch64-linux-gnu"):
-            found.append(pathlib.Path(prefix) / libdir / _SONAME)
+            found.append(pathlib.Path(prefix) / libdir / soname)
     return found
 
 
-def _load() -> ctypes.CDLL:
+def _load(soname: str = _SONAME, env: str = "OTFORCE_LIBRARY", subdir: str = "libotforce",
+          pkg: str = "otforce", name: str = "otforce") -> ctypes.CDLL:
+    """Finds and loads a library: env, the source tree's builds, pkg-config, this Python's
+    prefix, then the dynamic linker. libotforce_drivers is found the same way as libotforce
+    (OTFORCE_DRIVERS_LIBRARY, build/*/drivers, pkg-config otforce_drivers)."""
     tried: List[str] = []
-    explicit = os.environ.get("OTFORCE_LIBRARY")
+    explicit = os.environ.get(env)
     if explicit:
         try:
             return ctypes.CDLL(explicit)
         except OSError as e:
             raise LibraryNotFoundError(
-                f"OTFORCE_LIBRARY is {explicit!r}, which cannot be loaded: {e}") from None
-    for path in _candidates():
+                f"{env} is {explicit!r}, which cannot be loaded: {e}") from None
+    for path in _candidates(soname, subdir, pkg):
         tried.append(str(path))
         if path.exists():
             try:
@@ -84,13 +89,13 @@ def _load() -> ctypes.CDLL:
             except OSError as e:
                 tried[-1] += f" ({e})"
     # Last, the dynamic linker's own search (ldconfig, LD_LIBRARY_PATH).
-    name = ctypes.util.find_library("otforce") or _SONAME
-    tried.append(f"{name} through the dynamic linker")
+    found = ctypes.util.find_library(name) or soname
+    tried.append(f"{found} through the dynamic linker")
     try:
-        return ctypes.CDLL(name)
+        return ctypes.CDLL(found)
     except OSError:
         raise LibraryNotFoundError(
-            "libotforce not found. Set OTFORCE_LIBRARY to the path of libotforce.so.0, "
+            f"lib{name} not found. Set {env} to the path of {soname}, "
             "build the source tree, or install the library where pkg-config or the dynamic "
             "linker finds it. Tried: " + "; ".join(tried)) from None
 
@@ -122,15 +127,19 @@ def check_version(package_version: str) -> None:
 
 check_version(__version__)
 
-# Every declared function, for the signature test: name -> (restype, argtypes).
+# Every declared function, for the signature test: name -> (restype, argtypes), one
+# table per library; _functions finds any declared function by name.
 declared: dict = {}
+declared_drivers: dict = {}
+_functions: dict = {}
 
 
-def declare(name: str, restype: Any, argtypes: Sequence[Any]) -> Callable:
-    fn = getattr(lib, name)
+def declare(name: str, restype: Any, argtypes: Sequence[Any], library: Any = None) -> Callable:
+    fn = getattr(library or lib, name)
     fn.restype = restype
     fn.argtypes = list(argtypes)
-    declared[name] = (restype, list(argtypes))
+    (declared if library is None else declared_drivers)[name] = (restype, list(argtypes))
+    _functions[name] = fn
     return fn
 
 
@@ -148,20 +157,23 @@ def _copy_message(copy: Callable[..., int], *handle: Any) -> str:
     return buf.value.decode("utf-8", "replace")
 
 
-def check(status: int, function: str, handle: Optional["Handle"] = None) -> None:
+def check(status: int, function: str, handle: Optional["Handle"] = None,
+          thread_copy: Optional[Callable[..., int]] = None) -> None:
     """Raises OtfError for a failing status. The message is read from the handle when the
-    call acted on one (the per-handle copy), else from this thread's message."""
+    call acted on one (the per-handle copy), else from this thread's message (thread_copy:
+    libotforce's, or the drivers library's own)."""
     if status == 0:
         return
     if handle is not None and handle._ptr is not None:
         message = _copy_message(handle._error_copy, handle._ptr)
     else:
-        message = _copy_message(lib.otf_last_error_copy)
+        message = _copy_message(thread_copy or lib.otf_last_error_copy)
     raise OtfError(status, message or lib.otf_strerror(status).decode(), function)
 
 
-def call(name: str, *args: Any, handle: Optional["Handle"] = None) -> None:
-    check(getattr(lib, name)(*args), name, handle)
+def call(name: str, *args: Any, handle: Optional["Handle"] = None,
+         thread_copy: Optional[Callable[..., int]] = None) -> None:
+    check(_functions[name](*args), name, handle, thread_copy)
 
 
 class Handle:
@@ -171,19 +183,24 @@ class Handle:
 
     _kind = ""                        # "scene" for otf_scene: otf_<kind>_free, ..._last_error_copy
     _ptr: Optional[Any] = None
+    _thread_copy: Optional[Callable[..., int]] = None  # a creation failure's message
 
     @classmethod
-    def declare_handle(cls, pointer_type: Any) -> None:
-        """Declares free and last_error_copy for this handle type."""
+    def declare_handle(cls, pointer_type: Any, library: Any = None,
+                       thread_copy: Optional[Callable[..., int]] = None) -> None:
+        """Declares free and last_error_copy for this handle type (of libotforce, or of
+        `library` whose thread message is read through `thread_copy`)."""
         cls._pointer_type = pointer_type
-        cls._free = staticmethod(declare(f"otf_{cls._kind}_free", None, [pointer_type]))
+        cls._thread_copy = staticmethod(thread_copy) if thread_copy else None
+        cls._free = staticmethod(declare(f"otf_{cls._kind}_free", None, [pointer_type],
+                                         library))
         cls._error_copy = staticmethod(declare(
             f"otf_{cls._kind}_last_error_copy", ctypes.c_int,
-            [ctypes.c_char_p, ctypes.c_size_t, pointer_type]))
+            [ctypes.c_char_p, ctypes.c_size_t, pointer_type], library))
 
     def _create(self, name: str, *args: Any) -> None:
         out = self._pointer_type()
-        call(name, ctypes.byref(out), *args)
+        call(name, ctypes.byref(out), *args, thread_copy=self._thread_copy)
         self._ptr = out
 
     @property
@@ -196,7 +213,7 @@ class Handle:
         """Calls a function whose arguments are: `outputs` output arguments, the handle,
         then the inputs - the argument order of common.h."""
         ptr = self.ptr
-        check(getattr(lib, name)(*args[:outputs], ptr, *args[outputs:]), name, self)
+        check(_functions[name](*args[:outputs], ptr, *args[outputs:]), name, self)
 
     def close(self) -> None:
         ptr, self._ptr = self._ptr, None
@@ -257,6 +274,42 @@ def opaque(name: str) -> Any:
     return ctypes.POINTER(type(name, (ctypes.Structure,), {}))
 
 
-def declare_all(table: Iterable[tuple]) -> None:
+def declare_all(table: Iterable[tuple], library: Any = None) -> None:
     for name, restype, argtypes in table:
-        declare(name, restype, argtypes)
+        declare(name, restype, argtypes, library)
+
+
+def result(struct_type: Any) -> Any:
+    """An empty result struct with struct_size set, for the library to fill."""
+    return struct_type(struct_size=ctypes.sizeof(struct_type))
+
+
+_FLAGS = {"converged", "bound"}  # int32 yes/no fields, read as bool
+
+
+def result_tuple(name: str, struct_type: Any) -> Any:
+    """A named tuple with the fields of a C result struct (less struct_size): .of(struct)
+    reads one, .struct() writes it back for the calls that take a result as input."""
+    fields = [f for f, _ in struct_type._fields_ if f != "struct_size"]
+
+    def of(cls, s: Any) -> Any:
+        return cls(*[bool(getattr(s, f)) if f in _FLAGS else
+                     (tuple(getattr(s, f)) if isinstance(getattr(s, f), ctypes.Array)
+                      else getattr(s, f)) for f in fields])
+
+    def struct(self) -> Any:
+        s = result(struct_type)
+        for f in fields:
+            v = getattr(self, f)
+            if isinstance(getattr(s, f), ctypes.Array):
+                getattr(s, f)[:] = list(v)
+            else:
+                setattr(s, f, int(v) if f in _FLAGS else v)
+        return s
+
+    import collections
+    cls = collections.namedtuple(name, fields)
+    cls.of = classmethod(of)
+    cls.struct = struct
+    cls.__doc__ = f"The fields of {struct_type.__name__}."
+    return cls

@@ -12,6 +12,14 @@ class Status(IntEnum):          # otf_status (common.h)
     E_CAPACITY = -5
     E_NO_MEMORY = -6
     E_INTERNAL = -7
+    E_TIMEOUT = -8
+    E_PROTOCOL = -9
+    E_DEVICE = -10
+    E_DISCONNECTED = -11
+    E_STALLED = -12
+    E_FAULTED = -13
+    E_IO = -14
+    E_END_OF_STREAM = -15
 
 
 class Frame(IntEnum):           # otf_frame (frames.h)
@@ -78,6 +86,31 @@ class PlanFallback(IntEnum):    # otf_plan_fallback (planner.h)
     ASTAR = 1
 
 
+class EscapeDistribution(IntEnum):  # otf_escape_distribution (calibration.h)
+    NORMAL = 0
+    LOGISTIC = 1
+
+
+class TeleopFault(IntFlag):     # otf_teleop_fault (teleop.h)
+    HAPTIC = 1
+    STAGE = 2
+    CAMERA = 4
+
+
+class TeleopFlag(IntFlag):      # otf_teleop_flag (teleop.h)
+    ENGAGED = 1
+    FAULTED = 2
+    SATURATED = 4
+    SPEED_LIMITED = 8
+    TRAVEL_CLAMPED = 16
+
+
+class AxisBit(IntFlag):         # otf_axis_bit (drivers: device.h)
+    X = 1
+    Y = 2
+    Z = 4
+
+
 # C enum name -> (Python enum, prefix of its C members), for the signature test.
 C_ENUMS = {
     "otf_status": (Status, "OTF_"),
@@ -92,4 +125,9 @@ C_ENUMS = {
     "otf_governor_flag": (GovernorFlag, "OTF_GOVERNOR_"),
     "otf_plan_outcome": (PlanOutcome, "OTF_PLAN_"),
     "otf_plan_fallback": (PlanFallback, "OTF_PLAN_FALLBACK_"),
+    "otf_escape_distribution": (EscapeDistribution, "OTF_ESCAPE_"),
+    "otf_teleop_fault": (TeleopFault, "OTF_TELEOP_FAULT_"),
+    "otf_teleop_flag": (TeleopFlag, "OTF_TELEOP_"),
 }
+# The drivers library's own enums (drivers/include/otforce/).
+C_DRIVER_ENUMS = {"otf_axis_bit": (AxisBit, "OTF_AXIS_")}

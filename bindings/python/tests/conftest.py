@@ -20,3 +20,18 @@ def close_to(actual, expected, tol):
     import numpy as np
     a, e = np.asarray(actual, dtype=float), np.asarray(expected, dtype=float)
     return bool(np.all(np.abs(a - e) <= tol["relative"] * np.abs(e) + tol["absolute"]))
+
+
+def paper_scene(site=0):
+    """The paper's Experiment I layout: an anchor, the trapped mobile sphere and an
+    obstacle, binding sites at 0 and 180 deg."""
+    import otforce
+    s = otforce.Scene()
+    s.add_sphere(1, otforce.Role.ANCHOR, [20, 20, 1.9], 1.845)
+    s.add_sphere(2, otforce.Role.MOBILE, [35, 12, 1.9], 1.75)
+    s.add_sphere(3, otforce.Role.OBSTACLE, [27, 17, 1.9], 1.8)
+    s.set_trapped(2)
+    s.set_pattern(1, [0.0, 180.0])
+    s.select_site(site)
+    s.commit()
+    return s

@@ -9,18 +9,7 @@ import pytest
 
 import otforce
 from otforce import physics
-
-
-def paper_scene():
-    s = otforce.Scene()
-    s.add_sphere(1, otforce.Role.ANCHOR, [20, 20, 1.9], 1.845)
-    s.add_sphere(2, otforce.Role.MOBILE, [35, 12, 1.9], 1.75)
-    s.add_sphere(3, otforce.Role.OBSTACLE, [27, 17, 1.9], 1.8)
-    s.set_trapped(2)
-    s.set_pattern(1, [0.0, 180.0])
-    s.select_site(0)
-    s.commit()
-    return s
+from conftest import paper_scene
 
 
 def test_paper_numbers():

@@ -8,21 +8,38 @@ import pytest
 import cheader
 import otforce
 from otforce import _library
-from otforce.enums import C_ENUMS
-from otforce import frames, guidance, scene
+from otforce.enums import C_DRIVER_ENUMS, C_ENUMS
+from otforce import calibration, drivers, frames, guidance, learning, metrics, scene, teleop, trap
 
 INCLUDE = os.environ.get("OTFORCE_INCLUDE", "")
 GENERATED = os.environ.get("OTFORCE_GENERATED_INCLUDE", "")
+DRIVERS_INCLUDE = os.environ.get("OTFORCE_DRIVERS_INCLUDE", "")
 
 SCALARS = {"int": ctypes.c_int, "double": ctypes.c_double, "size_t": ctypes.c_size_t,
-           "int32_t": ctypes.c_int32, "uint32_t": ctypes.c_uint32}
+           "int32_t": ctypes.c_int32, "uint32_t": ctypes.c_uint32, "uint64_t": ctypes.c_uint64,
+           "uint8_t": ctypes.c_uint8}
 STRUCTS = {"otf_frames_options": frames.FramesOptions, "otf_scene_options": scene.SceneOptions,
            "otf_guidance_options": guidance.GuidanceOptions,
            "otf_guidance_forces": guidance.GuidanceForces,
            "otf_governor_options": guidance.GovernorOptions,
-           "otf_plan_options": guidance.PlanOptions, "otf_plan_result": guidance.PlanResult}
+           "otf_plan_options": guidance.PlanOptions, "otf_plan_result": guidance.PlanResult,
+           "otf_trap_options": trap.TrapOptions,
+           "otf_learning_fit": learning.LearningFitStruct,
+           "otf_escape_options": calibration.EscapeOptions,
+           "otf_escape_result": calibration.EscapeResultStruct,
+           "otf_height_fit": calibration.HeightFitStruct,
+           "otf_psd_options": calibration.PsdOptions,
+           "otf_psd_result": calibration.PsdResultStruct,
+           "otf_trial_metrics": metrics.TrialMetricsStruct,
+           "otf_teleop_options": teleop.TeleopOptions, "otf_teleop_input": teleop.TeleopInput,
+           "otf_teleop_output": teleop.TeleopOutput,
+           "otf_stage_options": drivers.StageOptions, "otf_haptic_options": drivers.HapticOptions,
+           "otf_camera_options": drivers.CameraOptions}
 HANDLES = {"otf_frames": frames.FramesPtr, "otf_scene": scene.ScenePtr,
-           "otf_guidance": guidance.GuidancePtr, "otf_governor": guidance.GovernorPtr}
+           "otf_guidance": guidance.GuidancePtr, "otf_governor": guidance.GovernorPtr,
+           "otf_trap": trap.TrapPtr, "otf_teleop": teleop.TeleopPtr,
+           "otf_stage": drivers.StagePtr, "otf_haptic": drivers.HapticPtr,
+           "otf_camera": drivers.CameraPtr}
 
 
 @pytest.fixture(scope="module")
@@ -30,6 +47,15 @@ def header():
     if not INCLUDE:
         pytest.fail("OTFORCE_INCLUDE must name libotforce/include (ctest sets it)")
     return cheader.parse(INCLUDE, generated_dir=GENERATED or None)
+
+
+@pytest.fixture(scope="module")
+def drivers_header():
+    """The drivers' headers alone (less the libotforce headers they include)."""
+    if not DRIVERS_INCLUDE:
+        pytest.fail("OTFORCE_DRIVERS_INCLUDE must name drivers/include (ctest sets it)")
+    return cheader.parse(DRIVERS_INCLUDE, umbrella="otforce/drivers.h",
+                         generated_dir=GENERATED or None, extra_dirs=[INCLUDE])
 
 
 def expected_ctype(p):
@@ -47,10 +73,13 @@ def expected_ctype(p):
     return t
 
 
-def test_every_declared_function_matches_the_header(header):
-    assert len(_library.declared) > 40
-    for name, (restype, argtypes) in _library.declared.items():
-        fn = header.functions[name]
+@pytest.mark.parametrize("table,which", [(_library.declared, "header"),
+                                         (_library.declared_drivers, "drivers_header")])
+def test_every_declared_function_matches_the_header(table, which, request):
+    assert len(table) > 20
+    functions = request.getfixturevalue(which).functions
+    for name, (restype, argtypes) in table.items():
+        fn = functions[name]
         want_ret = None if fn.returns == "void" else (
             ctypes.c_char_p if fn.returns == "const char *" else SCALARS[fn.returns])
         assert restype == want_ret, name
@@ -64,23 +93,28 @@ UNBOUND = {"otf_last_error", "otf_version", "otf_version_string", "otf_guidance_
 UNBOUND_ENUMS = {"otf_guidance_flat"}
 
 
-def test_every_header_function_is_bound(header):
+def test_every_header_function_is_bound(header, drivers_header):
     assert set(header.functions) - set(_library.declared) == UNBOUND
+    own = set(drivers_header.functions) - set(header.functions)
+    # The thread message pointer: the binding reads the copy instead.
+    assert own - set(_library.declared_drivers) == {"otf_drivers_last_error"}
 
 
-def test_structs_match_the_header(header):
+def test_structs_match_the_header(header, drivers_header):
     for cname, py in STRUCTS.items():
-        fields = header.structs[cname]
+        fields = (header.structs.get(cname) or drivers_header.structs[cname])
         assert [f for f, _ in py._fields_] == [f.name for f in fields], cname
         for (fname, ftype), f in zip(py._fields_, fields):
             t = SCALARS[f.base]
             assert ftype == (t * f.array_len if f.array_len else t), (cname, fname)
 
 
-def test_enums_match_the_header(header):
+def test_enums_match_the_header(header, drivers_header):
     assert set(C_ENUMS) == set(header.enums) - UNBOUND_ENUMS
-    for cname, (py, prefix) in C_ENUMS.items():
-        assert {prefix + m.name: m.value for m in py} == header.enums[cname], cname
+    assert set(C_DRIVER_ENUMS) == set(drivers_header.enums) - set(header.enums)
+    for table, h in ((C_ENUMS, header), (C_DRIVER_ENUMS, drivers_header)):
+        for cname, (py, prefix) in table.items():
+            assert {prefix + m.name: m.value for m in py} == h.enums[cname], cname
 
 
 def test_version_check():
