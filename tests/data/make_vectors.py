@@ -1,14 +1,18 @@
 #!/usr/bin/env python3
-"""Writes tests/data/vectors.json: inputs and expected outputs for the physics, the field
-and the fixture, shared by the C, Python and Octave tests.
+"""Writes tests/data/vectors.json: inputs and expected outputs for the physics, the field,
+the fixture, the learning-curve fit and the trial metrics, shared by the C, Python and
+Octave tests.
 
 The expected values are computed here INDEPENDENTLY of libotforce, in plain Python from the
-formulas of SPEC.md (sections 2, 3, 5 and 6), not by calling the library: a test against
-them checks the library and each binding against the SPEC, not against itself.
+formulas of SPEC.md (sections 2, 3, 5, 6 and 8), not by calling the library: a test against
+them checks the library and each binding against the SPEC, not against itself. The
+learning-curve fits are scipy's curve_fit (tests/data/learning_scipy.csv, made by
+make_learning_scipy.py), with the steady state and RMS residual derived here from them.
 Run: python3 tests/data/make_vectors.py > tests/data/vectors.json
 """
 import json
 import math
+import pathlib
 
 # --- SPEC section 6: trap physics ---------------------------------------------------------
 
@@ -137,7 +141,103 @@ for p in fixture_points:
     fixture_cases.append({"trapped_um": p, "fixture_N": f_fix, "field_N": f_field,
                           "total_N": [a + b for a, b in zip(f_field, f_fix)]})
 
+# --- SPEC section 7: learning curves (scipy's fits) ----------------------------------------
+
+LEARNING_TOLERANCE = 0.05   # the paper's "5 % relative error"
+
+
+def learning_cases():
+    lines = (pathlib.Path(__file__).with_name("learning_scipy.csv").read_text().splitlines())
+    cases = []
+    for line in lines:
+        if line.startswith("#") or line.startswith("case"):
+            continue
+        f = line.split(",")
+        n = int(f[1])
+        a, b, c, a_err, b_err, c_err, r2 = (float(v) for v in f[2:9])
+        x = [float(v) for v in f[9:9 + n]]
+        y = [float(v) for v in f[9 + n:9 + 2 * n]]
+        ssr = sum((yi - (a * math.exp(-b * xi) + c)) ** 2 for xi, yi in zip(x, y))
+        # Steady state (SPEC 7): the first whole trial, not before the first in the data,
+        # with |a| exp(-b x) <= tol c.
+        bound = math.log(abs(a) / (LEARNING_TOLERANCE * c)) / b
+        trial = max(math.ceil(bound), math.ceil(min(x)))
+        assert abs(bound - round(bound)) > 1e-3, "a bound this close to a whole trial is fragile"
+        cases.append({"trial": x, "value": y, "a": a, "b": b, "c": c, "a_err": a_err,
+                      "b_err": b_err, "c_err": c_err, "r2": r2,
+                      "rms_residual": math.sqrt(ssr / n), "steady_state_x": bound,
+                      "steady_state_trial": trial})
+    return cases
+
+
+# --- SPEC section 8: the measures of a trial ----------------------------------------------
+
+
+def dist(a, b):
+    return norm(sub(a, b))
+
+
+def angle_deg(a, b):
+    """The angle between two vectors by atan2(|a x b|, a.b), accurate at small angles."""
+    cross = [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    return math.degrees(math.atan2(norm(cross), sum(x * y for x, y in zip(a, b))))
+
+
+def trial_metrics(t, pts):
+    """Contact is penetration (depth > 0) of the trapped sphere into a scene sphere; a
+    sample's contact lasts until the next sample. The anchor is binding, the rest steering;
+    angles from the anchor's centre against the anchor-to-site line."""
+    m = {"completion_time_s": t[-1] - t[0], "steering_contact_s": 0.0,
+         "steering_max_penetration_um": 0.0, "binding_contact_s": 0.0,
+         "binding_max_penetration_um": 0.0, "binding_max_angle_deg": 0.0}
+    to_site = sub(site_um, anchor["center_um"])
+    for k, p in enumerate(pts):
+        dt = t[k + 1] - t[k] if k + 1 < len(t) else 0.0
+        steering = False
+        for s in spheres:
+            if s["id"] == TRAPPED:
+                continue
+            depth = r_t + s["radius_um"] - dist(p, s["center_um"])
+            assert abs(depth) > 1e-6, "a sample this close to touching is fragile"
+            if depth <= 0:
+                continue
+            if s is anchor:
+                m["binding_contact_s"] += dt
+                m["binding_max_penetration_um"] = max(m["binding_max_penetration_um"], depth)
+                m["binding_max_angle_deg"] = max(m["binding_max_angle_deg"],
+                                                 angle_deg(to_site, sub(p, anchor["center_um"])))
+            else:
+                steering = True
+                m["steering_max_penetration_um"] = max(m["steering_max_penetration_um"], depth)
+        if steering:
+            m["steering_contact_s"] += dt
+    off = sub(pts[-1], anchor["center_um"])
+    m["final_angle_deg"] = angle_deg([direction[0], direction[1], 0.0], [off[0], off[1], 0.0])
+    m["final_elevation_um"] = off[2]
+    # Bound: the last sample within 1 % of touching the anchor (sum of the radii).
+    assert abs(norm(off) - 1.01 * contact) > 1e-6
+    m["bound"] = 1 if norm(off) <= 1.01 * contact else 0
+    return m
+
+
+metric_trials = [
+    # Past the obstacle (26, 24) into the anchor off the site line, settling at the site
+    # (30 deg) slightly raised: steering and binding contact, bound.
+    ([0.0, 0.4, 0.9, 1.3, 2.0, 2.6, 3.1, 3.5, 4.2],
+     [[30.0, 28.0, 1.9], [28.0, 26.5, 2.0], [26.2, 27.2, 1.8], [25.0, 25.6, 1.9],
+      [23.4, 22.6, 1.95], [22.6, 22.3, 2.2], [23.0, 21.6, 2.0], [23.05, 21.75, 2.05],
+      [23.06, 21.77, 2.05]]),
+    # Brushing the mobile sphere at (14, 25), never near the anchor: not bound.
+    ([0.0, 0.5, 1.25, 2.0],
+     [[9.0, 29.0, 2.1], [11.5, 26.5, 2.0], [13.0, 28.5, 2.6], [16.0, 30.0, 1.9]]),
+    # One sample near the 210 deg site, within 1 % of touching but not touching: bound.
+    ([5.0], [[16.87, 18.21, 1.9]]),
+]
+metric_cases = [{"t_s": t, "trapped_xyz_um": pts, "metrics": trial_metrics(t, pts)}
+                for t, pts in metric_trials]
+
 scene = {"spheres": spheres, "trapped": TRAPPED}
+binding_scene = dict(scene, pattern={"anchor": anchor["id"], "angles_deg": angles}, site=site)
 vectors = {
     "about": "Expected values computed by tests/data/make_vectors.py from SPEC.md's formulas, "
              "independently of libotforce. Default frames (0.2 um/px, 3 px/mm) and default "
@@ -147,9 +247,12 @@ vectors = {
     "tolerance": {"relative": 1e-12, "absolute": 1e-15},
     "physics": physics,
     "field": {"scene": dict(scene, goal_um=field_goal), "cases": field_cases},
-    "fixture": {"scene": dict(scene, pattern={"anchor": anchor["id"], "angles_deg": angles},
-                              site=site),
+    "fixture": {"scene": binding_scene,
                 "engage_s": 0.0, "time_s": 1.0, "stylus_velocity_mm_s": [0.0, 0.0, 0.0],
                 "cases": fixture_cases},
+    # curve_fit agrees with libotforce to 1e-6 relative, not 1e-12 (learning.h).
+    "learning": {"tolerance": {"relative": 1e-6, "absolute": 1e-9},
+                 "relative_tolerance": LEARNING_TOLERANCE, "cases": learning_cases()},
+    "metrics": {"scene": binding_scene, "cases": metric_cases},
 }
 print(json.dumps(vectors, indent=1))

@@ -1,6 +1,8 @@
 /* The shared test vectors (tests/data/vectors.json, computed from SPEC by
- * tests/data/make_vectors.py without the library): physics, field and fixture agree to the
- * file's tolerance, 1e-12 relative. The Python and Octave bindings read the same file. */
+ * tests/data/make_vectors.py without the library): physics, field, fixture and trial metrics
+ * agree to the file's tolerance, 1e-12 relative; the learning curves agree with scipy's
+ * curve_fit to the learning section's own, 1e-6. The Python and Octave bindings read the
+ * same file. */
 #include <cJSON.h>
 #include <math.h>
 #include <stdio.h>
@@ -51,9 +53,34 @@ static void xyz(const cJSON *object, const char *key, double out[3]) {
     for (i = 0; i < 3; ++i) out[i] = cJSON_GetArrayItem(it, i)->valuedouble;
 }
 
-static void expect_close(double actual, double expected, const char *what, int index) {
-    ck_assert_msg(fabs(actual - expected) <= rel_tol * fabs(expected) + abs_tol,
+static void expect_within(double actual, double expected, double rel, double abs_,
+                          const char *what, int index) {
+    ck_assert_msg(fabs(actual - expected) <= rel * fabs(expected) + abs_,
                   "%s, case %d: %.17g, expected %.17g", what, index, actual, expected);
+}
+
+static void expect_close(double actual, double expected, const char *what, int index) {
+    expect_within(actual, expected, rel_tol, abs_tol, what, index);
+}
+
+/* A JSON array of numbers into a new array of *count doubles (or points when stride 3). */
+static double *numbers(const cJSON *object, const char *key, size_t *count) {
+    const cJSON *list = item(object, key), *v;
+    size_t n = 0, total = 0;
+    double *out;
+    cJSON_ArrayForEach(v, list) total += cJSON_IsArray(v) ? (size_t)cJSON_GetArraySize(v) : 1;
+    out = malloc(total * sizeof *out + 1);
+    ck_assert(out != NULL);
+    cJSON_ArrayForEach(v, list) {
+        if (cJSON_IsArray(v)) {
+            const cJSON *w;
+            cJSON_ArrayForEach(w, v) out[n++] = w->valuedouble;
+        } else {
+            out[n++] = v->valuedouble;
+        }
+    }
+    *count = (size_t)cJSON_GetArraySize(list);
+    return out;
 }
 
 static void expect_xyz(const double actual[3], const cJSON *c, const char *key, int index) {
@@ -169,6 +196,70 @@ START_TEST(fixture_vectors) {
 }
 END_TEST
 
+START_TEST(learning_vectors) {
+    const cJSON *learning = item(vectors, "learning"), *c;
+    const cJSON *tol = item(learning, "tolerance");
+    const double rel = num(tol, "relative"), abs_ = num(tol, "absolute");
+    int k = 0;
+    cJSON_ArrayForEach(c, item(learning, "cases")) {
+        size_t n, m;
+        double *x = numbers(c, "trial", &n), *y = numbers(c, "value", &m);
+        otf_learning_fit fit;
+        fit.struct_size = sizeof fit;
+        ck_assert_uint_eq(n, m);
+        OTF_ASSERT_OK(otf_learning_fit_curve(&fit, x, y, n, num(learning, "relative_tolerance")));
+        ck_assert_int_eq(fit.converged, 1);
+        expect_within(fit.a, num(c, "a"), rel, abs_, "a", k);
+        expect_within(fit.b, num(c, "b"), rel, abs_, "b", k);
+        expect_within(fit.c, num(c, "c"), rel, abs_, "c", k);
+        expect_within(fit.a_err, num(c, "a_err"), rel, abs_, "a_err", k);
+        expect_within(fit.b_err, num(c, "b_err"), rel, abs_, "b_err", k);
+        expect_within(fit.c_err, num(c, "c_err"), rel, abs_, "c_err", k);
+        expect_within(fit.r2, num(c, "r2"), rel, abs_, "r2", k);
+        expect_within(fit.rms_residual, num(c, "rms_residual"), rel, abs_, "rms_residual", k);
+        expect_within(fit.steady_state_x, num(c, "steady_state_x"), rel, abs_, "steady_state_x", k);
+        ck_assert_int_eq(fit.steady_state_trial, (int)num(c, "steady_state_trial"));
+        free(x);
+        free(y);
+        ++k;
+    }
+    ck_assert_int_ge(k, 6);
+}
+END_TEST
+
+START_TEST(metrics_vectors) {
+    const cJSON *metrics = item(vectors, "metrics"), *c;
+    otf_scene *scene = scene_of(item(metrics, "scene"));
+    int k = 0, bound = 0;
+    cJSON_ArrayForEach(c, item(metrics, "cases")) {
+        size_t n, m;
+        double *t = numbers(c, "t_s", &n), *p = numbers(c, "trapped_xyz_um", &m);
+        const cJSON *want = item(c, "metrics");
+        otf_trial_metrics out;
+        out.struct_size = sizeof out;
+        ck_assert_uint_eq(n, m);
+        OTF_ASSERT_OK(otf_metrics_trial(&out, scene, t, p, n));
+        ck_assert_int_eq(out.bound, (int)num(want, "bound"));
+        expect_close(out.completion_time_s, num(want, "completion_time_s"), "completion", k);
+        expect_close(out.steering_contact_s, num(want, "steering_contact_s"), "steering_s", k);
+        expect_close(out.steering_max_penetration_um, num(want, "steering_max_penetration_um"),
+                     "steering_pen", k);
+        expect_close(out.binding_contact_s, num(want, "binding_contact_s"), "binding_s", k);
+        expect_close(out.binding_max_penetration_um, num(want, "binding_max_penetration_um"),
+                     "binding_pen", k);
+        expect_close(out.binding_max_angle_deg, num(want, "binding_max_angle_deg"), "angle", k);
+        expect_close(out.final_angle_deg, num(want, "final_angle_deg"), "final_angle", k);
+        expect_close(out.final_elevation_um, num(want, "final_elevation_um"), "elevation", k);
+        bound += out.bound;
+        free(t);
+        free(p);
+        ++k;
+    }
+    ck_assert_msg(k >= 3 && bound > 0 && bound < k, "the vectors cover bound and unbound trials");
+    otf_scene_free(scene);
+}
+END_TEST
+
 int main(void) {
     Suite *suite = suite_create("vectors");
     TCase *tc = tcase_create("shared");
@@ -176,6 +267,8 @@ int main(void) {
     tcase_add_test(tc, physics_vectors);
     tcase_add_test(tc, field_vectors);
     tcase_add_test(tc, fixture_vectors);
+    tcase_add_test(tc, learning_vectors);
+    tcase_add_test(tc, metrics_vectors);
     suite_add_tcase(suite, tc);
     return otf_test_run(suite);
 }

@@ -1,10 +1,11 @@
 """The shared test vectors (tests/data/vectors.json), computed from SPEC independently of
-the library: physics, field and fixture agree to 1e-12 relative."""
+the library: physics, field, fixture and metrics agree to 1e-12 relative, the learning
+curves to scipy's curve_fit to 1e-6."""
 import numpy as np
 import pytest
 
 import otforce
-from otforce import physics
+from otforce import learning, metrics, physics
 from conftest import close_to
 
 
@@ -65,6 +66,29 @@ def test_fixture(vectors):
             assert close_to(f.total_N, c["total_N"], tol)
             active = bool(f.flags & otforce.GuidanceFlag.FIXTURE_ACTIVE)
             assert active == any(x != 0 for x in c["fixture_N"])
+
+
+def test_learning(vectors):
+    v = vectors["learning"]
+    tol = v["tolerance"]
+    assert len(v["cases"]) >= 6
+    for c in v["cases"]:
+        fit = learning.fit_curve(c["trial"], c["value"], v["relative_tolerance"])
+        assert fit.converged
+        for key in ("a", "b", "c", "a_err", "b_err", "c_err", "r2", "rms_residual",
+                    "steady_state_x"):
+            assert close_to(getattr(fit, key), c[key], tol), (key, getattr(fit, key), c[key])
+        assert fit.steady_state_trial == c["steady_state_trial"]
+        assert fit.relative_tolerance == v["relative_tolerance"]
+
+
+def test_metrics(vectors):
+    tol, v = vectors["tolerance"], vectors["metrics"]
+    with build_scene(v["scene"]) as scene:
+        for c in v["cases"]:
+            m = metrics.trial(scene, c["t_s"], np.array(c["trapped_xyz_um"]))
+            for key, want in c["metrics"].items():
+                assert close_to(getattr(m, key), want, tol), (key, getattr(m, key), want)
 
 
 def test_vectors_file_is_what_the_generator_writes(vectors):
