@@ -37,6 +37,14 @@ static const char *status_id(int status) {
         case OTF_E_CAPACITY: return "otforce:E_CAPACITY";
         case OTF_E_NO_MEMORY: return "otforce:E_NO_MEMORY";
         case OTF_E_INTERNAL: return "otforce:E_INTERNAL";
+        case OTF_E_TIMEOUT: return "otforce:E_TIMEOUT";
+        case OTF_E_PROTOCOL: return "otforce:E_PROTOCOL";
+        case OTF_E_DEVICE: return "otforce:E_DEVICE";
+        case OTF_E_DISCONNECTED: return "otforce:E_DISCONNECTED";
+        case OTF_E_STALLED: return "otforce:E_STALLED";
+        case OTF_E_FAULTED: return "otforce:E_FAULTED";
+        case OTF_E_IO: return "otforce:E_IO";
+        case OTF_E_END_OF_STREAM: return "otforce:E_END_OF_STREAM";
     }
     return "otforce:E_UNKNOWN";
 }
@@ -47,7 +55,7 @@ static void fail_arg(const char *command, const char *what) {
 
 /* --- handles ------------------------------------------------------------------------ */
 
-typedef enum { KIND_FRAMES, KIND_SCENE, KIND_GUIDANCE, KIND_GOVERNOR, KIND_COUNT } kind_t;
+typedef enum { KIND_FRAMES, KIND_SCENE, KIND_GUIDANCE, KIND_GOVERNOR, KIND_TRAP, KIND_TELEOP, KIND_COUNT } kind_t;
 
 typedef struct {
     const char *name;
@@ -59,16 +67,22 @@ static void free_frames(void *p) { otf_frames_free((otf_frames *)p); }
 static void free_scene(void *p) { otf_scene_free((otf_scene *)p); }
 static void free_guidance(void *p) { otf_guidance_free((otf_guidance *)p); }
 static void free_governor(void *p) { otf_governor_free((otf_governor *)p); }
+static void free_trap(void *p) { otf_trap_free((otf_trap *)p); }
+static void free_teleop(void *p) { otf_teleop_free((otf_teleop *)p); }
 static int copy_frames(char *b, size_t n, const void *p) { return otf_frames_last_error_copy(b, n, (const otf_frames *)p); }
 static int copy_scene(char *b, size_t n, const void *p) { return otf_scene_last_error_copy(b, n, (const otf_scene *)p); }
 static int copy_guidance(char *b, size_t n, const void *p) { return otf_guidance_last_error_copy(b, n, (const otf_guidance *)p); }
 static int copy_governor(char *b, size_t n, const void *p) { return otf_governor_last_error_copy(b, n, (const otf_governor *)p); }
+static int copy_trap(char *b, size_t n, const void *p) { return otf_trap_last_error_copy(b, n, (const otf_trap *)p); }
+static int copy_teleop(char *b, size_t n, const void *p) { return otf_teleop_last_error_copy(b, n, (const otf_teleop *)p); }
 
 static const kind_info kinds[KIND_COUNT] = {
     {"frames", free_frames, copy_frames},
     {"scene", free_scene, copy_scene},
     {"guidance", free_guidance, copy_guidance},
     {"governor", free_governor, copy_governor},
+    {"trap", free_trap, copy_trap},
+    {"teleop", free_teleop, copy_teleop},
 };
 
 enum { SLOTS = 4096 };
@@ -76,6 +90,7 @@ typedef struct {
     void *ptr;          /* NULL when free */
     kind_t kind;
     uint64_t generation;
+    double uses[2];     /* ids of the handles this one uses while it lives (teleop), or 0 */
 } slot_t;
 static slot_t slots[SLOTS];
 static int at_exit_registered;
@@ -111,6 +126,7 @@ static mxArray *new_handle(kind_t kind, void *ptr) {
     slots[i].ptr = ptr;
     slots[i].kind = kind;
     slots[i].generation += 1;
+    slots[i].uses[0] = slots[i].uses[1] = 0;
     return mxCreateDoubleScalar((double)slots[i].generation * SLOTS + i + 1);
 }
 
@@ -136,6 +152,21 @@ static slot_t *find_slot(const char *command, const mxArray *a, kind_t kind, con
     snprintf(what, sizeof what, "%s is not an open otforce handle (freed already?)", name);
     fail_arg(command, what);
     return NULL;
+}
+
+/* Refuses a call on a handle that uses another one (a teleop its guidance and governor)
+ * after that one was freed: the C handle would read freed memory. */
+static void require_uses(const char *command, const slot_t *s) {
+    int u;
+    for (u = 0; u < 2; ++u) {
+        const double id = s->uses[u];
+        const uint64_t k = (uint64_t)id - 1;
+        if (id == 0) continue;
+        if (slots[k % SLOTS].ptr == NULL || slots[k % SLOTS].generation != k / SLOTS)
+            mexErrMsgIdAndTxt("otforce:bad_argument",
+                              "otforce_mex('%s'): the %s handle this one uses was freed", command,
+                              u == 0 ? "guidance" : "governor");
+    }
 }
 
 /* Raises the status of a failed call: the handle's message when there is a handle. */
@@ -240,7 +271,7 @@ static mxArray *row3(const double v[3]) {
 
 /* --- option structs: MATLAB struct fields <-> C struct fields, by a table ------------ */
 
-typedef enum { F_DOUBLE, F_INT32, F_UINT32, F_DOUBLE3 } field_type;
+typedef enum { F_DOUBLE, F_INT32, F_UINT32, F_DOUBLE3, F_SIZE } field_type;
 typedef struct {
     const char *name;
     size_t offset;
@@ -280,6 +311,128 @@ static const field_t plan_fields[] = {
     FIELD(otf_plan_options, vertex_spacing_um, F_DOUBLE),
     FIELD(otf_plan_options, max_iterations, F_UINT32),
     FIELD(otf_plan_options, astar_cell_um, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t trap_fields[] = {
+    FIELD(otf_trap_options, radius_um, F_DOUBLE),
+    FIELD(otf_trap_options, temperature_c, F_DOUBLE),
+    FIELD(otf_trap_options, height_um, F_DOUBLE),
+    FIELD(otf_trap_options, stiffness_x_pN_per_um, F_DOUBLE),
+    FIELD(otf_trap_options, stiffness_y_pN_per_um, F_DOUBLE),
+    FIELD(otf_trap_options, stiffness_z_pN_per_um, F_DOUBLE),
+    FIELD(otf_trap_options, escape_force_pN, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t learning_fields[] = {
+    FIELD(otf_learning_fit, converged, F_INT32),
+    FIELD(otf_learning_fit, steady_state_trial, F_INT32),
+    FIELD(otf_learning_fit, a, F_DOUBLE),
+    FIELD(otf_learning_fit, b, F_DOUBLE),
+    FIELD(otf_learning_fit, c, F_DOUBLE),
+    FIELD(otf_learning_fit, a_err, F_DOUBLE),
+    FIELD(otf_learning_fit, b_err, F_DOUBLE),
+    FIELD(otf_learning_fit, c_err, F_DOUBLE),
+    FIELD(otf_learning_fit, r2, F_DOUBLE),
+    FIELD(otf_learning_fit, rms_residual, F_DOUBLE),
+    FIELD(otf_learning_fit, steady_state_x, F_DOUBLE),
+    FIELD(otf_learning_fit, relative_tolerance, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t escape_fields[] = {
+    FIELD(otf_escape_options, radius_um, F_DOUBLE),
+    FIELD(otf_escape_options, temperature_c, F_DOUBLE),
+    FIELD(otf_escape_options, working_height_um, F_DOUBLE),
+    FIELD(otf_escape_options, ramp_height_um, F_DOUBLE),
+    FIELD(otf_escape_options, threshold_um, F_DOUBLE),
+    FIELD(otf_escape_options, linear_fraction, F_DOUBLE),
+    FIELD(otf_escape_options, distribution, F_INT32),
+    FIELD(otf_escape_options, confidence, F_DOUBLE),
+    FIELD(otf_escape_options, safety_margin, F_DOUBLE),
+    FIELD(otf_escape_options, governor_escape_probability, F_DOUBLE),
+    FIELD(otf_escape_options, display_force_cap_N, F_DOUBLE),
+    FIELD(otf_escape_options, stylus_mm_per_sample_um, F_DOUBLE),
+    FIELD(otf_escape_options, max_stable_damping_Ns_per_mm, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t escape_result_fields[] = {
+    FIELD(otf_escape_result, converged, F_INT32),
+    FIELD(otf_escape_result, ramp_count, F_INT32),
+    FIELD(otf_escape_result, escaped_count, F_INT32),
+    FIELD(otf_escape_result, drag_point_count, F_INT32),
+    FIELD(otf_escape_result, escape_velocity_um_s, F_DOUBLE),
+    FIELD(otf_escape_result, escape_velocity_err_um_s, F_DOUBLE),
+    FIELD(otf_escape_result, escape_velocity_low_um_s, F_DOUBLE),
+    FIELD(otf_escape_result, escape_velocity_high_um_s, F_DOUBLE),
+    FIELD(otf_escape_result, escape_velocity_spread_um_s, F_DOUBLE),
+    FIELD(otf_escape_result, escape_velocity_spread_err_um_s, F_DOUBLE),
+    FIELD(otf_escape_result, escape_velocity_spread_low_um_s, F_DOUBLE),
+    FIELD(otf_escape_result, escape_velocity_spread_high_um_s, F_DOUBLE),
+    FIELD(otf_escape_result, drag_pN_s_per_um, F_DOUBLE),
+    FIELD(otf_escape_result, escape_force_pN, F_DOUBLE),
+    FIELD(otf_escape_result, escape_force_err_pN, F_DOUBLE),
+    FIELD(otf_escape_result, stiffness_pN_per_um, F_DOUBLE),
+    FIELD(otf_escape_result, stiffness_err_pN_per_um, F_DOUBLE),
+    FIELD(otf_escape_result, bulk_escape_velocity_um_s, F_DOUBLE),
+    FIELD(otf_escape_result, faxen_factor, F_DOUBLE),
+    FIELD(otf_escape_result, max_velocity_um_s, F_DOUBLE),
+    FIELD(otf_escape_result, governor_velocity_um_s, F_DOUBLE),
+    FIELD(otf_escape_result, haptic_damping_Ns_per_mm, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t height_fields[] = {
+    FIELD(otf_height_fit, converged, F_INT32),
+    FIELD(otf_height_fit, bulk_escape_velocity_um_s, F_DOUBLE),
+    FIELD(otf_height_fit, bulk_escape_velocity_err_um_s, F_DOUBLE),
+    FIELD(otf_height_fit, height_offset_um, F_DOUBLE),
+    FIELD(otf_height_fit, height_offset_err_um, F_DOUBLE),
+    FIELD(otf_height_fit, rms_residual_um_s, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t psd_fields[] = {
+    FIELD(otf_psd_options, radius_um, F_DOUBLE),
+    FIELD(otf_psd_options, temperature_c, F_DOUBLE),
+    FIELD(otf_psd_options, height_um, F_DOUBLE),
+    FIELD(otf_psd_options, camera_exposure_s, F_DOUBLE),
+    FIELD(otf_psd_options, fit_min_hz, F_DOUBLE),
+    FIELD(otf_psd_options, fit_max_hz, F_DOUBLE),
+    FIELD(otf_psd_options, block_length, F_SIZE),
+    FIELD(otf_psd_options, hydrodynamic, F_INT32),
+    FIELD(otf_psd_options, bead_density_kg_m3, F_DOUBLE),
+    FIELD(otf_psd_options, fluid_density_kg_m3, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t psd_result_fields[] = {
+    FIELD(otf_psd_result, converged, F_INT32),
+    FIELD(otf_psd_result, block_count, F_INT32),
+    FIELD(otf_psd_result, fit_point_count, F_INT32),
+    FIELD(otf_psd_result, block_length, F_INT32),
+    FIELD(otf_psd_result, corner_frequency_hz, F_DOUBLE),
+    FIELD(otf_psd_result, corner_frequency_err_hz, F_DOUBLE),
+    FIELD(otf_psd_result, diffusion_um2_per_s, F_DOUBLE),
+    FIELD(otf_psd_result, diffusion_err_um2_per_s, F_DOUBLE),
+    FIELD(otf_psd_result, diffusion_expected_um2_per_s, F_DOUBLE),
+    FIELD(otf_psd_result, drag_pN_s_per_um, F_DOUBLE),
+    FIELD(otf_psd_result, stiffness_pN_per_um, F_DOUBLE),
+    FIELD(otf_psd_result, stiffness_err_pN_per_um, F_DOUBLE),
+    FIELD(otf_psd_result, equipartition_stiffness_pN_per_um, F_DOUBLE),
+    FIELD(otf_psd_result, equipartition_stiffness_err_pN_per_um, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t metrics_fields[] = {
+    FIELD(otf_trial_metrics, bound, F_INT32),
+    FIELD(otf_trial_metrics, completion_time_s, F_DOUBLE),
+    FIELD(otf_trial_metrics, steering_contact_s, F_DOUBLE),
+    FIELD(otf_trial_metrics, steering_max_penetration_um, F_DOUBLE),
+    FIELD(otf_trial_metrics, binding_contact_s, F_DOUBLE),
+    FIELD(otf_trial_metrics, binding_max_penetration_um, F_DOUBLE),
+    FIELD(otf_trial_metrics, binding_max_angle_deg, F_DOUBLE),
+    FIELD(otf_trial_metrics, final_angle_deg, F_DOUBLE),
+    FIELD(otf_trial_metrics, final_elevation_um, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t teleop_fields[] = {
+    FIELD(otf_teleop_options, beam_camera_um, F_DOUBLE3),
+    FIELD(otf_teleop_options, haptic_stale_s, F_DOUBLE),
+    FIELD(otf_teleop_options, stage_stale_s, F_DOUBLE),
+    FIELD(otf_teleop_options, camera_stale_s, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t teleop_input_fields[] = {
+    FIELD(otf_teleop_input, faults, F_UINT32),
+    FIELD(otf_teleop_input, time_s, F_DOUBLE),
+    FIELD(otf_teleop_input, stylus_mm, F_DOUBLE3),
+    FIELD(otf_teleop_input, stylus_velocity_mm_s, F_DOUBLE3),
+    FIELD(otf_teleop_input, haptic_age_s, F_DOUBLE),
+    FIELD(otf_teleop_input, stage_age_s, F_DOUBLE),
+    FIELD(otf_teleop_input, camera_age_s, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t teleop_output_fields[] = {
+    FIELD(otf_teleop_output, flags, F_UINT32),
+    FIELD(otf_teleop_output, force_N, F_DOUBLE3),
+    FIELD(otf_teleop_output, stage_target_um, F_DOUBLE3),
+    FIELD(otf_teleop_output, trapped_um, F_DOUBLE3),
+    FIELD(otf_teleop_output, field_N, F_DOUBLE3),
+    FIELD(otf_teleop_output, fixture_N, F_DOUBLE3),
+    FIELD(otf_teleop_output, drag_N, F_DOUBLE3), {NULL, 0, F_DOUBLE}};
 
 /* Overwrites the defaults in *opts with the fields of the struct argument i, if given.
  * An unknown field name is an error that lists the known ones. */
@@ -311,10 +464,12 @@ static void arg_options(const args_t *a, int i, const field_t *table, void *opts
             case F_INT32: *(int32_t *)dst = (int32_t)arg_integer(&one, 0, name, -2147483648.0, 2147483647.0); break;
             case F_UINT32: *(uint32_t *)dst = (uint32_t)arg_integer(&one, 0, name, 0, 4294967295.0); break;
             case F_DOUBLE3: arg_vec3(&one, 0, name, (double *)dst); break;
+            case F_SIZE: *(size_t *)dst = (size_t)arg_integer(&one, 0, name, 0, 9007199254740992.0); break;
         }
     }
 }
 
+/* Any struct with a field table as a MATLAB struct: options and results alike. */
 static mxArray *options_out(const field_t *table, const void *opts) {
     int n = 0, f;
     const char *names[32];
@@ -328,6 +483,7 @@ static mxArray *options_out(const field_t *table, const void *opts) {
             case F_DOUBLE: v = mxCreateDoubleScalar(*(const double *)src); break;
             case F_INT32: v = mxCreateDoubleScalar(*(const int32_t *)src); break;
             case F_UINT32: v = mxCreateDoubleScalar(*(const uint32_t *)src); break;
+            case F_SIZE: v = mxCreateDoubleScalar((double)*(const size_t *)src); break;
             default: v = row3((const double *)src); break;
         }
         mxSetFieldByNumber(s, 0, f, v);
@@ -366,7 +522,13 @@ static void cmd_constants(const args_t *a, mxArray *out[]) {
         {"GOVERNOR_DT_CLAMPED", OTF_GOVERNOR_DT_CLAMPED},
         {"PLAN_REACHED", OTF_PLAN_REACHED}, {"PLAN_STALLED", OTF_PLAN_STALLED},
         {"PLAN_DETOURED", OTF_PLAN_DETOURED}, {"PLAN_STEP_LIMIT", OTF_PLAN_STEP_LIMIT},
-        {"PLAN_FALLBACK_NONE", OTF_PLAN_FALLBACK_NONE}, {"PLAN_FALLBACK_ASTAR", OTF_PLAN_FALLBACK_ASTAR}};
+        {"PLAN_FALLBACK_NONE", OTF_PLAN_FALLBACK_NONE}, {"PLAN_FALLBACK_ASTAR", OTF_PLAN_FALLBACK_ASTAR},
+        {"ESCAPE_NORMAL", OTF_ESCAPE_NORMAL}, {"ESCAPE_LOGISTIC", OTF_ESCAPE_LOGISTIC},
+        {"TELEOP_FAULT_HAPTIC", OTF_TELEOP_FAULT_HAPTIC}, {"TELEOP_FAULT_STAGE", OTF_TELEOP_FAULT_STAGE},
+        {"TELEOP_FAULT_CAMERA", OTF_TELEOP_FAULT_CAMERA},
+        {"TELEOP_ENGAGED", OTF_TELEOP_ENGAGED}, {"TELEOP_FAULTED", OTF_TELEOP_FAULTED},
+        {"TELEOP_SATURATED", OTF_TELEOP_SATURATED}, {"TELEOP_SPEED_LIMITED", OTF_TELEOP_SPEED_LIMITED},
+        {"TELEOP_TRAVEL_CLAMPED", OTF_TELEOP_TRAVEL_CLAMPED}};
     const int n = (int)(sizeof c / sizeof c[0]);
     const char *names[sizeof c / sizeof c[0]];
     int i;
@@ -400,7 +562,8 @@ static void cmd_physics(const args_t *a, mxArray *out[]) {
 static void cmd_free(const args_t *a, mxArray *out[]) {
     static const struct { const char *command; kind_t kind; } frees[] = {
         {"frames_free", KIND_FRAMES}, {"scene_free", KIND_SCENE},
-        {"guidance_free", KIND_GUIDANCE}, {"governor_free", KIND_GOVERNOR}};
+        {"guidance_free", KIND_GUIDANCE}, {"governor_free", KIND_GOVERNOR},
+        {"trap_free", KIND_TRAP}, {"teleop_free", KIND_TELEOP}};
     size_t k;
     (void)out;
     for (k = 0; strcmp(frees[k].command, a->command) != 0; ++k) {}
@@ -704,6 +867,256 @@ static void cmd_plan_path(const args_t *a, mxArray *out[]) {
     }
 }
 
+/* A real double vector (row, column or empty), read in place: *count elements. */
+static const double *arg_vector(const args_t *a, int i, const char *name, size_t *count) {
+    char what[160];
+    const mxArray *m = arg(a, i);
+    if (!is_real_double(m) || mxGetNumberOfDimensions(m) != 2 || (mxGetM(m) > 1 && mxGetN(m) > 1)) {
+        snprintf(what, sizeof what, "%s must be a real double vector", name);
+        fail_arg(a->command, what);
+    }
+    *count = mxGetNumberOfElements(m);
+    return mxGetPr(m);
+}
+
+/* Vectors that one C count covers must have one length. */
+static void same_length(const args_t *a, size_t n, size_t m, const char *names) {
+    char what[200];
+    if (n == m) return;
+    snprintf(what, sizeof what, "%s must have one length (%lu and %lu)", names, (unsigned long)n,
+             (unsigned long)m);
+    fail_arg(a->command, what);
+}
+
+static mxArray *column(const double *v, size_t n) {
+    mxArray *m = mxCreateDoubleMatrix(n, 1, mxREAL);
+    if (n > 0) memcpy(mxGetPr(m), v, n * sizeof(double));
+    return m;
+}
+
+/* trap */
+static void cmd_trap_new(const args_t *a, mxArray *out[]) {
+    otf_trap_options o;
+    otf_trap *t = NULL;
+    check(otf_trap_options_init(&o, sizeof o), a->command, NULL);
+    arg_options(a, 0, trap_fields, &o);
+    check(otf_trap_new(&t, &o), a->command, NULL);
+    out[0] = new_handle(KIND_TRAP, t);
+}
+
+static void cmd_trap_get_options(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_TRAP);
+    otf_trap_options o;
+    o.struct_size = sizeof o;
+    check(otf_trap_get_options(&o, (otf_trap *)s->ptr), a->command, s);
+    out[0] = options_out(trap_fields, &o);
+}
+
+/* Restoring force or drag at N points: N-by-3 in, N-by-3 out. */
+static void cmd_trap_per_point(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_TRAP);
+    size_t n;
+    double *xyz = arg_points(a, 1, strcmp(a->command, "trap_drag") == 0 ? "stage_velocity_um_s" : "offset_um", &n);
+    double *f = (double *)mxMalloc(3 * n * sizeof(double) + 1);
+    check(strcmp(a->command, "trap_drag") == 0
+              ? otf_trap_drag(f, n, (otf_trap *)s->ptr, xyz, n)
+              : otf_trap_restoring_force(f, n, (otf_trap *)s->ptr, xyz, n), a->command, s);
+    out[0] = points_out(f, n);
+    mxFree(f);
+    mxFree(xyz);
+}
+
+static void cmd_trap_seed(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_TRAP);
+    (void)out;
+    /* Seeds held exactly in a double: whole numbers up to 2^53. */
+    check(otf_trap_seed((otf_trap *)s->ptr, (uint64_t)arg_integer(a, 1, "seed", 0, 9007199254740992.0)),
+          a->command, s);
+}
+
+static void cmd_trap_step(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_TRAP);
+    double d[3], v[3];
+    arg_vec3(a, 1, "offset_um", d);
+    arg_vec3(a, 2, "stage_velocity_um_s", v);
+    check(otf_trap_step(d, 1, (otf_trap *)s->ptr, d, v, arg_double(a, 3, "dt_s")), a->command, s);
+    out[0] = row3(d);
+}
+
+static void cmd_trap_escaped(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_TRAP);
+    double d[3];
+    int32_t e;
+    arg_vec3(a, 1, "offset_um", d);
+    check(otf_trap_escaped(&e, (otf_trap *)s->ptr, d), a->command, s);
+    out[0] = mxCreateLogicalScalar(e != 0);
+}
+
+/* learning */
+static void cmd_learning_fit_curve(const args_t *a, mxArray *out[]) {
+    size_t n, m;
+    const double *x = arg_vector(a, 0, "trial", &n), *y = arg_vector(a, 1, "value", &m);
+    otf_learning_fit fit;
+    same_length(a, n, m, "trial and value");
+    fit.struct_size = sizeof fit;
+    check(otf_learning_fit_curve(&fit, x, y, n, a->nrhs > 2 ? arg_double(a, 2, "relative_tolerance") : 0.05),
+          a->command, NULL);
+    out[0] = options_out(learning_fields, &fit);
+}
+
+/* calibration */
+static void cmd_escape_options(const args_t *a, mxArray *out[]) {
+    otf_escape_options o;
+    check(otf_escape_options_init(&o, sizeof o), a->command, NULL);
+    arg_options(a, 0, escape_fields, &o);
+    out[0] = options_out(escape_fields, &o);
+}
+
+static void cmd_escape_calibrate(const args_t *a, mxArray *out[]) {
+    static const char *names[] = {"t_s", "stage_velocity_um_s", "offset_x_um", "offset_y_um"};
+    const double *col[4];
+    size_t n, m, k;
+    const double *ramp_d = arg_vector(a, 0, "ramp", &n);
+    int32_t *ramp;
+    double *per_ramp;
+    otf_escape_options o;
+    otf_escape_result r;
+    for (k = 0; k < 4; ++k) {
+        col[k] = arg_vector(a, (int)k + 1, names[k], &m);
+        same_length(a, n, m, "ramp, t_s, stage_velocity_um_s, offset_x_um and offset_y_um");
+    }
+    check(otf_escape_options_init(&o, sizeof o), a->command, NULL);
+    arg_options(a, 5, escape_fields, &o);
+    ramp = (int32_t *)mxMalloc(n * sizeof(int32_t) + 1);
+    for (k = 0; k < n; ++k) {
+        if (!(ramp_d[k] == floor(ramp_d[k]) && fabs(ramp_d[k]) <= 2147483647.0))
+            fail_arg(a->command, "ramp ids must be whole numbers");
+        ramp[k] = (int32_t)ramp_d[k];
+    }
+    /* At most one escape speed per sample's ramp: n is always enough. */
+    per_ramp = (double *)mxMalloc(n * sizeof(double) + 1);
+    r.struct_size = sizeof r;
+    check(otf_escape_calibrate(&r, per_ramp, n, &o, ramp, col[0], col[1], col[2], col[3], n),
+          a->command, NULL);
+    out[0] = options_out(escape_result_fields, &r);
+    out[1] = column(per_ramp, (size_t)r.ramp_count);
+    mxFree(per_ramp);
+    mxFree(ramp);
+}
+
+static void cmd_escape_trap_options(const args_t *a, mxArray *out[]) {
+    otf_escape_result r;
+    otf_escape_options e;
+    otf_trap_options t;
+    memset(&r, 0, sizeof r);
+    r.struct_size = sizeof r;
+    arg_options(a, 0, escape_result_fields, &r);
+    check(otf_escape_options_init(&e, sizeof e), a->command, NULL);
+    arg_options(a, 1, escape_fields, &e);
+    check(otf_trap_options_init(&t, sizeof t), a->command, NULL);
+    arg_options(a, 2, trap_fields, &t);
+    check(otf_escape_trap_options(&t, &r, &e), a->command, NULL);
+    out[0] = options_out(trap_fields, &t);
+}
+
+static void cmd_height_fit_escapes(const args_t *a, mxArray *out[]) {
+    size_t n, m;
+    const double r_um = arg_double(a, 0, "radius_um");
+    const double *h = arg_vector(a, 1, "nominal_height_um", &n), *v = arg_vector(a, 2, "escape_velocity_um_s", &m);
+    otf_height_fit fit;
+    same_length(a, n, m, "nominal_height_um and escape_velocity_um_s");
+    out[1] = mxCreateDoubleMatrix(n, 1, mxREAL);
+    fit.struct_size = sizeof fit;
+    check(otf_height_fit_escapes(&fit, mxGetPr(out[1]), n, r_um, h, v, n), a->command, NULL);
+    out[0] = options_out(height_fields, &fit);
+}
+
+static void cmd_psd_options(const args_t *a, mxArray *out[]) {
+    otf_psd_options o;
+    check(otf_psd_options_init(&o, sizeof o), a->command, NULL);
+    arg_options(a, 0, psd_fields, &o);
+    out[0] = options_out(psd_fields, &o);
+}
+
+static void cmd_psd(const args_t *a, mxArray *out[]) {
+    size_t n, count = 0;
+    const double *x = arg_vector(a, 0, "x_um", &n);
+    const double rate = arg_double(a, 1, "sample_rate_hz");
+    otf_psd_options o;
+    check(otf_psd_options_init(&o, sizeof o), a->command, NULL);
+    arg_options(a, 2, psd_fields, &o);
+    if (strcmp(a->command, "psd_calibrate") == 0) {
+        otf_psd_result r;
+        r.struct_size = sizeof r;
+        check(otf_psd_calibrate(&r, &o, x, n, rate), a->command, NULL);
+        out[0] = options_out(psd_result_fields, &r);
+        return;
+    }
+    check(otf_psd_spectrum(NULL, NULL, NULL, 0, &count, &o, x, n, rate), a->command, NULL);
+    out[0] = mxCreateDoubleMatrix(count, 1, mxREAL);
+    out[1] = mxCreateDoubleMatrix(count, 1, mxREAL);
+    out[2] = mxCreateDoubleMatrix(count, 1, mxREAL);
+    check(otf_psd_spectrum(mxGetPr(out[0]), mxGetPr(out[1]), mxGetPr(out[2]), count, &count, &o, x,
+                           n, rate), a->command, NULL);
+}
+
+/* metrics */
+static void cmd_metrics_trial(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_SCENE);
+    size_t n, m;
+    const double *t = arg_vector(a, 1, "t_s", &n);
+    double *xyz = arg_points(a, 2, "trapped_xyz_um", &m);
+    otf_trial_metrics r;
+    same_length(a, n, m, "t_s and the rows of trapped_xyz_um");
+    r.struct_size = sizeof r;
+    check(otf_metrics_trial(&r, (otf_scene *)s->ptr, t, xyz, n), a->command, NULL);
+    mxFree(xyz);
+    out[0] = options_out(metrics_fields, &r);
+}
+
+/* teleop */
+static void cmd_teleop_new(const args_t *a, mxArray *out[]) {
+    otf_guidance *g = HANDLE(0, KIND_GUIDANCE, otf_guidance);
+    otf_governor *gov = HANDLE(1, KIND_GOVERNOR, otf_governor);
+    otf_frames *fr = HANDLE(2, KIND_FRAMES, otf_frames);
+    otf_teleop_options o;
+    otf_teleop *t = NULL;
+    uint64_t k;
+    check(otf_teleop_options_init(&o, sizeof o), a->command, NULL);
+    arg_options(a, 3, teleop_fields, &o);
+    check(otf_teleop_new(&t, g, gov, fr, &o), a->command, NULL);
+    out[0] = new_handle(KIND_TELEOP, t);
+    k = (uint64_t)mxGetScalar(out[0]) - 1;
+    slots[k % SLOTS].uses[0] = mxGetScalar(arg(a, 0));
+    slots[k % SLOTS].uses[1] = mxGetScalar(arg(a, 1));
+}
+
+static void cmd_teleop_engage(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_TELEOP);
+    double stylus[3];
+    (void)out;
+    require_uses(a->command, s);
+    if (strcmp(a->command, "teleop_disengage") == 0) {
+        check(otf_teleop_disengage((otf_teleop *)s->ptr), a->command, s);
+        return;
+    }
+    arg_vec3(a, 1, "stylus_mm", stylus);
+    check(otf_teleop_engage((otf_teleop *)s->ptr, stylus, arg_double(a, 2, "time_s")), a->command, s);
+}
+
+static void cmd_teleop_tick(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_TELEOP);
+    otf_teleop_input in;
+    otf_teleop_output o;
+    require_uses(a->command, s);
+    memset(&in, 0, sizeof in);
+    in.struct_size = sizeof in;
+    arg_options(a, 1, teleop_input_fields, &in);
+    o.struct_size = sizeof o;
+    check(otf_teleop_tick(&o, (otf_teleop *)s->ptr, &in), a->command, s);
+    out[0] = options_out(teleop_output_fields, &o);
+}
+
 /* name, handler, fewest and most inputs after the command, outputs */
 static const struct command {
     const char *name;
@@ -753,6 +1166,28 @@ static const struct command {
     {"governor_reset", cmd_governor_position, 2, 2, 0},
     {"governor_position", cmd_governor_position, 1, 1, 1},
     {"plan_path", cmd_plan_path, 2, 3, 1},
+    {"trap_new", cmd_trap_new, 0, 1, 1},
+    {"trap_free", cmd_free, 1, 1, 0},
+    {"trap_get_options", cmd_trap_get_options, 1, 1, 1},
+    {"trap_restoring_force", cmd_trap_per_point, 2, 2, 1},
+    {"trap_drag", cmd_trap_per_point, 2, 2, 1},
+    {"trap_seed", cmd_trap_seed, 2, 2, 0},
+    {"trap_step", cmd_trap_step, 4, 4, 1},
+    {"trap_escaped", cmd_trap_escaped, 2, 2, 1},
+    {"learning_fit_curve", cmd_learning_fit_curve, 2, 3, 1},
+    {"escape_options", cmd_escape_options, 0, 1, 1},
+    {"escape_calibrate", cmd_escape_calibrate, 5, 6, 2},
+    {"escape_trap_options", cmd_escape_trap_options, 1, 3, 1},
+    {"height_fit_escapes", cmd_height_fit_escapes, 3, 3, 2},
+    {"psd_options", cmd_psd_options, 0, 1, 1},
+    {"psd_calibrate", cmd_psd, 2, 3, 1},
+    {"psd_spectrum", cmd_psd, 2, 3, 3},
+    {"metrics_trial", cmd_metrics_trial, 3, 3, 1},
+    {"teleop_new", cmd_teleop_new, 3, 4, 1},
+    {"teleop_free", cmd_free, 1, 1, 0},
+    {"teleop_engage", cmd_teleop_engage, 3, 3, 0},
+    {"teleop_disengage", cmd_teleop_engage, 1, 1, 0},
+    {"teleop_tick", cmd_teleop_tick, 2, 2, 1},
 };
 
 void mexFunction(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {

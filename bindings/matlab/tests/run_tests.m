@@ -1,11 +1,15 @@
 function run_tests(vectors_json)
 %RUN_TESTS Octave/MATLAB tests of the +otforce package: the shared test vectors
-%   (tests/data/vectors.json, to its 1e-12 relative tolerance), the errors and the
-%   handle table. Exits with status 1 on the first failure when run non-interactively.
+%   (tests/data/vectors.json, to its tolerances), calibration on the synthetic data of
+%   tests/data, the trap, teleop, the errors and the handle table. Exits with status 1
+%   on the first failure when run non-interactively.
 v = jsondecode(fileread(vectors_json));
+data = fileparts(vectors_json);
 tests = {@() test_physics(v), @() test_field(v), @() test_fixture(v), @test_errors, ...
-         @test_handles, @test_queries};
-names = {'physics vectors', 'field vectors', 'fixture vectors', 'errors', 'handles', 'queries'};
+         @test_handles, @test_queries, @() test_learning(v), @() test_metrics(v), ...
+         @() test_calibration(data), @test_trap, @test_teleop};
+names = {'physics vectors', 'field vectors', 'fixture vectors', 'errors', 'handles', 'queries', ...
+         'learning vectors', 'metrics vectors', 'calibration', 'trap', 'teleop'};
 failed = 0;
 for k = 1:numel(tests)
   try
@@ -165,7 +169,8 @@ for k = 1:5000
 end
 end
 
-function test_queries()
+function s = paper_scene()
+% An anchor and the trapped mobile sphere, binding sites at 0 and 180 deg, the first selected.
 c = otforce.constants();
 s = otforce.scene_new();
 otforce.add_sphere(s, 1, c.ROLE_ANCHOR, [20 20 1.9], 1.845);
@@ -174,6 +179,11 @@ otforce.set_trapped(s, 2);
 otforce.set_pattern(s, 1, [0 180]);
 otforce.select_site(s, 1);
 otforce.commit(s);
+end
+
+function test_queries()
+c = otforce.constants();
+s = paper_scene();
 sites = otforce.binding_sites(s);
 close_to(sites(1, :), [23.595 20 1.9], struct('relative', 1e-12, 'absolute', 1e-12), 'site');
 [ids, depth, normal] = otforce.contacts(s, [23 20 1.9], 1.75);
@@ -192,4 +202,141 @@ gov = otforce.governor_new([10 10 10], struct('max_speed_um_s', 40));
 [stage, flags] = otforce.governor_step(gov, [20 10 10], 0.001);
 assert(abs(stage(1) - 10.04) < 1e-12 && bitand(flags, c.GOVERNOR_SPEED_LIMITED));
 otforce.governor_free(gov); otforce.guidance_free(g); otforce.frames_free(f); otforce.scene_free(s);
+end
+
+function test_learning(v)
+l = v.learning;
+assert(numel(l.cases) >= 6);
+for k = 1:numel(l.cases)
+  c = l.cases(k);
+  fit = otforce.fit_learning_curve(c.trial, c.value, l.relative_tolerance);
+  assert(fit.converged == 1, 'case %d did not converge', k);
+  for key = {'a', 'b', 'c', 'a_err', 'b_err', 'c_err', 'r2', 'rms_residual', 'steady_state_x'}
+    close_to(fit.(key{1}), c.(key{1}), l.tolerance, sprintf('learning case %d %s', k, key{1}));
+  end
+  assert(fit.steady_state_trial == c.steady_state_trial);
+end
+expect_error(@() otforce.fit_learning_curve([1 2 3], [1 2 3]), 'otforce:E_DOMAIN', 'otf_learning_fit_curve');
+expect_error(@() otforce.fit_learning_curve([1 2 3 4], [1 2 3]), 'otforce:bad_argument', 'one length');
+expect_error(@() otforce.fit_learning_curve([1 2; 3 4], [1 2; 3 4]), 'otforce:bad_argument', 'vector');
+end
+
+function test_metrics(v)
+m = v.metrics;
+s = build(m.scene);
+bound = 0;
+for k = 1:numel(m.cases)
+  c = m.cases(k);
+  xyz = reshape(c.trapped_xyz_um, [], 3);   % one sample decodes as a 1-by-3 row
+  got = otforce.trial_metrics(s, c.t_s, xyz);
+  for key = fieldnames(c.metrics)'
+    close_to(got.(key{1}), c.metrics.(key{1}), v.tolerance, sprintf('metrics case %d %s', k, key{1}));
+  end
+  bound = bound + got.bound;
+end
+assert(bound > 0 && bound < numel(m.cases));
+expect_error(@() otforce.trial_metrics(s, [1 0], [0 0 0; 1 1 1]), 'otforce:E_INVALID_ARG', 't_s must increase');
+expect_error(@() otforce.trial_metrics(s, [0 1 2], [0 0 0; 1 1 1]), 'otforce:bad_argument', 'one length');
+otforce.scene_free(s);
+end
+
+function c = columns(file)
+% A CSV with a header as a struct of columns; an empty cell (a lost bead) is NaN.
+names = strsplit(strtrim(fgetl_of(file)), ',');
+x = dlmread(file, ',', 1, 0, 'emptyvalue', NaN);
+for k = 1:numel(names)
+  c.(names{k}) = x(:, k);
+end
+end
+
+function line = fgetl_of(file)
+fid = fopen(file, 'r');
+line = fgetl(fid);
+fclose(fid);
+end
+
+function test_calibration(data)
+r = columns(fullfile(data, 'ramps.csv'));
+[fit, per_ramp] = otforce.escape_calibrate(r.ramp, r.t_s, r.stage_velocity_um_s, r.offset_x_um, r.offset_y_um);
+assert(fit.converged == 1 && fit.ramp_count == 20 && numel(per_ramp) == 20);
+assert(abs(fit.escape_force_pN - 3.3) <= 3 * fit.escape_force_err_pN, 'escape force %g', fit.escape_force_pN);
+assert(abs(fit.stiffness_pN_per_um - 10) <= 3 * fit.stiffness_err_pN_per_um, 'stiffness %g', fit.stiffness_pN_per_um);
+c = otforce.constants();
+logistic = otforce.escape_calibrate(r.ramp, r.t_s, r.stage_velocity_um_s, r.offset_x_um, r.offset_y_um, ...
+                                    struct('distribution', c.ESCAPE_LOGISTIC));
+assert(abs(logistic.escape_velocity_um_s / fit.escape_velocity_um_s - 1) < 0.05);
+t = otforce.escape_trap_options(fit, struct(), struct('stiffness_z_pN_per_um', 3));
+assert(t.stiffness_x_pN_per_um == fit.stiffness_pN_per_um && t.escape_force_pN == fit.escape_force_pN);
+eo = otforce.escape_options();
+assert(t.stiffness_z_pN_per_um == 3 && t.height_um == eo.working_height_um);
+expect_error(@() otforce.escape_calibrate([0 0], [0 1], [0 1], [0 0], [0 0]), 'otforce:E_DOMAIN', 'otf_escape_calibrate');
+expect_error(@() otforce.escape_calibrate([0.5 0], [0 1], [0 1], [0 0], [0 0]), 'otforce:bad_argument', 'whole numbers');
+expect_error(@() otforce.escape_calibrate(r.ramp, r.t_s, r.stage_velocity_um_s, r.offset_x_um, r.offset_y_um, ...
+                                          struct('radius', 1)), 'otforce:bad_argument', 'radius_um');
+h = columns(fullfile(data, 'heights.csv'));
+[hf, residuals] = otforce.height_fit(1.75, h.nominal_height_um, h.escape_velocity_um_s);
+assert(hf.converged == 1 && abs(hf.height_offset_um - 1.6) <= 3 * hf.height_offset_err_um);
+assert(abs(hf.bulk_escape_velocity_um_s - 100) <= 3 * hf.bulk_escape_velocity_err_um_s);
+assert(abs(sqrt(mean(residuals .^ 2)) - hf.rms_residual_um_s) < 1e-9 * hf.rms_residual_um_s);
+trace = columns(fullfile(data, 'trace.csv'));
+x = trace.x_um;
+p = otforce.psd_calibrate(x, 5000);
+assert(p.converged == 1 && abs(p.corner_frequency_hz - 48.2) <= 3 * p.corner_frequency_err_hz);
+assert(abs(p.stiffness_pN_per_um - 10) <= 3 * p.stiffness_err_pN_per_um);
+[f, power, model] = otforce.psd_spectrum(x, 5000, struct('block_length', 2048));
+assert(numel(f) == 1023 && numel(power) == 1023 && all(model > 0) && all(diff(f) > 0));
+po = otforce.psd_options(struct('block_length', 2048));
+assert(po.block_length == 2048);
+expect_error(@() otforce.psd_calibrate(x(1:100), 5000), 'otforce:E_DOMAIN', 'otf_psd_calibrate');
+end
+
+function test_trap()
+t = otforce.trap_new(struct('stiffness_x_pN_per_um', 10, 'escape_force_pN', 3.3));
+o = otforce.trap_options(t);
+assert(o.escape_force_pN == 3.3 && o.radius_um == 1.75);
+x = linspace(0, 1.5, 301)';
+f = otforce.restoring_force(t, [x, 0 * x, 0 * x]);
+assert(abs(-min(f(:, 1)) - 3.3) < 1e-3 && abs(f(2, 1) + 10 * x(2)) < 1e-3 * 10 * x(2));
+assert(otforce.trap_escaped(t, [1.5 0 0]) && ~otforce.trap_escaped(t, [0.1 0 0]));
+drag = otforce.trap_drag(t, [1 0 0]);
+assert(abs(drag(1) - 6 * pi * otforce.water_viscosity(20) * 1.75) < 1e-12);
+% Seeded steps: one seed, one trajectory; equipartition on the tail (SPEC 6).
+u = otforce.trap_new();
+otforce.trap_seed(t, 11); otforce.trap_seed(u, 11);
+d = [0 0 0]; e = [0 0 0]; xs = zeros(4000, 1);
+for k = 1:4000
+  d = otforce.trap_step(t, d, [0 0 0], 2e-4);
+  e = otforce.trap_step(u, e, [0 0 0], 2e-4);
+  xs(k) = d(1);
+end
+assert(isequal(d, e));
+kT = 1.380649e-23 * 293.15 * 1e18;
+assert(abs(var(xs(501:end)) / (kT / 10) - 1) < 0.35, 'variance %g', var(xs(501:end)));
+expect_error(@() otforce.trap_step(t, [0 0 0], [0 0 0], 1), 'otforce:E_DOMAIN', 'otf_trap_step');
+expect_error(@() otforce.trap_seed(t, -1), 'otforce:bad_argument', 'whole number');
+otforce.trap_free(t); otforce.trap_free(u);
+expect_error(@() otforce.trap_step(t, [0 0 0], [0 0 0], 1e-4), 'otforce:bad_argument', 'not an open otforce handle');
+end
+
+function test_teleop()
+c = otforce.constants();
+s = paper_scene();
+f = otforce.frames_new();
+g = otforce.guidance_new(s, f);
+gov = otforce.governor_new([40 40 40]);
+tele = otforce.teleop_new(g, gov, f, struct('beam_camera_um', [75 52 41.9]));
+otforce.teleop_engage(tele, [0 0 0], 0);
+out = otforce.teleop_tick(tele, struct('time_s', 0.001, 'stylus_mm', [0 0 0]));
+assert(bitand(out.flags, c.TELEOP_ENGAGED) ~= 0);
+assert(norm(out.trapped_um - ([75 52 41.9] - 40)) < 1e-12);
+moved = otforce.teleop_tick(tele, struct('time_s', 0.002, 'stylus_mm', [1e-3 0 0]));
+assert(moved.trapped_um(1) > out.trapped_um(1));
+stale = otforce.teleop_tick(tele, struct('time_s', 0.003, 'stylus_mm', [1e-3 0 0], 'haptic_age_s', 1));
+assert(bitand(stale.flags, c.TELEOP_FAULTED) ~= 0 && isequal(stale.force_N, [0 0 0]));
+expect_error(@() otforce.teleop_tick(tele, struct('time', 1)), 'otforce:bad_argument', 'time_s');
+otforce.teleop_disengage(tele);
+% A teleop refuses to run on a governor that was freed under it.
+otforce.governor_free(gov);
+expect_error(@() otforce.teleop_tick(tele, struct('time_s', 0.004)), 'otforce:bad_argument', 'governor handle this one uses was freed');
+otforce.teleop_free(tele); otforce.guidance_free(g); otforce.frames_free(f); otforce.scene_free(s);
 end
