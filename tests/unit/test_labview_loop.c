@@ -93,10 +93,107 @@ START_TEST(haptic_loop_from_the_readme) {
 }
 END_TEST
 
+/* The teleoperation tick through its flat companion: the same ticks as the struct form on
+ * a twin set of handles, bit for bit, and the same safety rule on a bad input. */
+START_TEST(teleop_loop_flat_equals_struct) {
+    otf_frames *frames = NULL;
+    otf_scene *scene = NULL;
+    otf_guidance *g[2] = {NULL, NULL};
+    otf_governor *gov[2] = {NULL, NULL};
+    otf_teleop *tele[2] = {NULL, NULL};
+    const double anchor[3] = {20, 20, 1.9}, trapped[3] = {35, 12, 1.9}, start[3] = {40, 40, 40};
+    const double angles[2] = {0.0, 180.0}, zero[3] = {0, 0, 0};
+    double values[OTF_TELEOP_FLAT_COUNT];
+    uint32_t flags, saw = 0;
+    char buf[256];
+    int k, tick;
+    OTF_ASSERT_OK(otf_frames_new(&frames, NULL));
+    OTF_ASSERT_OK(otf_scene_new(&scene, NULL));
+    OTF_ASSERT_OK(otf_scene_add_sphere(scene, 1, OTF_ROLE_ANCHOR, anchor, 1.845));
+    OTF_ASSERT_OK(otf_scene_add_sphere(scene, 2, OTF_ROLE_MOBILE, trapped, 1.75));
+    OTF_ASSERT_OK(otf_scene_set_trapped(scene, 2));
+    OTF_ASSERT_OK(otf_scene_set_pattern(scene, 1, angles, 2));
+    OTF_ASSERT_OK(otf_scene_select_site(scene, 0));
+    OTF_ASSERT_OK(otf_scene_commit(scene));
+    for (k = 0; k < 2; ++k) {
+        OTF_ASSERT_OK(otf_guidance_new(&g[k], scene, frames, NULL));
+        OTF_ASSERT_OK(otf_governor_new(&gov[k], start, NULL));
+        OTF_ASSERT_OK(otf_teleop_new(&tele[k], g[k], gov[k], frames, NULL));
+        OTF_ASSERT_OK(otf_teleop_engage(tele[k], zero, 0.0));
+    }
+    for (tick = 1; tick <= 400; ++tick) {
+        otf_teleop_input in;
+        otf_teleop_output out;
+        const double t = tick * 1e-3;
+        /* A stylus circling at 40 mm/s; a stale camera for ticks 200-209. */
+        const double stylus[3] = {2.0 * sin(20.0 * t), 2.0 - 2.0 * cos(20.0 * t), 0};
+        const double v[3] = {40.0 * cos(20.0 * t), 40.0 * sin(20.0 * t), 0};
+        const double camera_age = tick >= 200 && tick < 210 ? 1.0 : 0.0;
+        memset(&in, 0, sizeof in);
+        in.struct_size = sizeof in;
+        in.time_s = t;
+        memcpy(in.stylus_mm, stylus, sizeof stylus);
+        memcpy(in.stylus_velocity_mm_s, v, sizeof v);
+        in.camera_age_s = camera_age;
+        out.struct_size = sizeof out;
+        OTF_ASSERT_OK(otf_teleop_tick(&out, tele[0], &in));
+        OTF_ASSERT_OK(otf_teleop_tick_flat(values, OTF_TELEOP_FLAT_COUNT, &flags, tele[1], 0, t,
+                                           stylus, v, 0.0, 0.0, camera_age));
+        ck_assert_uint_eq(flags, out.flags);
+        ck_assert(memcmp(values + OTF_TELEOP_FLAT_FORCE, out.force_N, sizeof out.force_N) == 0);
+        ck_assert(memcmp(values + OTF_TELEOP_FLAT_STAGE_TARGET, out.stage_target_um, 3 * sizeof(double)) == 0);
+        ck_assert(memcmp(values + OTF_TELEOP_FLAT_TRAPPED, out.trapped_um, 3 * sizeof(double)) == 0);
+        ck_assert(memcmp(values + OTF_TELEOP_FLAT_FIELD, out.field_N, 3 * sizeof(double)) == 0);
+        ck_assert(memcmp(values + OTF_TELEOP_FLAT_FIXTURE, out.fixture_N, 3 * sizeof(double)) == 0);
+        ck_assert(memcmp(values + OTF_TELEOP_FLAT_DRAG, out.drag_N, 3 * sizeof(double)) == 0);
+        saw |= flags;
+        if (tick == 215) {   /* the fault latches until the next engage */
+            for (k = 0; k < 2; ++k) OTF_ASSERT_OK(otf_teleop_engage(tele[k], stylus, t));
+        }
+    }
+    ck_assert_uint_eq(saw & (OTF_TELEOP_ENGAGED | OTF_TELEOP_FAULTED), OTF_TELEOP_ENGAGED | OTF_TELEOP_FAULTED);
+    /* A bad stylus: zero force, the stage held, the message in the handle's copy. */
+    {
+        const double bad[3] = {NAN, 0, 0};
+        double held[3];
+        OTF_ASSERT_OK(otf_governor_position(held, gov[1]));
+        ck_assert_int_eq(otf_teleop_tick_flat(values, OTF_TELEOP_FLAT_COUNT, &flags, tele[1], 0, 0.5,
+                                              bad, zero, 0, 0, 0), OTF_E_INVALID_ARG);
+        ck_assert(values[0] == 0 && values[1] == 0 && values[2] == 0);
+        ck_assert(flags & OTF_TELEOP_FAULTED);
+        ck_assert(memcmp(values + OTF_TELEOP_FLAT_STAGE_TARGET, held, sizeof held) == 0);
+        ck_assert_int_gt(otf_teleop_last_error_copy(buf, sizeof buf, tele[1]), 0);
+        ck_assert_ptr_nonnull(strstr(buf, "otf_teleop_tick_flat"));
+        ck_assert_int_eq(otf_teleop_tick_flat(values, OTF_TELEOP_FLAT_COUNT, &flags, tele[1], 0, 0.5,
+                                              NULL, zero, 0, 0, 0), OTF_E_NULL);
+        ck_assert(values[0] == 0 && (flags & OTF_TELEOP_FAULTED));
+    }
+    /* Nowhere safe to write: nothing is written. */
+    values[0] = 7.0;
+    flags = 99;
+    ck_assert_int_eq(otf_teleop_tick_flat(values, OTF_TELEOP_FLAT_COUNT - 1, &flags, tele[1], 0, 0.5,
+                                          zero, zero, 0, 0, 0), OTF_E_CAPACITY);
+    ck_assert(values[0] == 7.0 && flags == 99);
+    ck_assert_int_eq(otf_teleop_tick_flat(values, OTF_TELEOP_FLAT_COUNT, NULL, tele[1], 0, 0.5,
+                                          zero, zero, 0, 0, 0), OTF_E_NULL);
+    ck_assert_int_eq(otf_teleop_tick_flat(values, OTF_TELEOP_FLAT_COUNT, &flags, NULL, 0, 0.5,
+                                          zero, zero, 0, 0, 0), OTF_E_NULL);
+    ck_assert(values[0] == 0 && values[OTF_TELEOP_FLAT_STAGE_TARGET] == 0);
+    for (k = 0; k < 2; ++k) {
+        otf_teleop_free(tele[k]);
+        otf_governor_free(gov[k]);
+        otf_guidance_free(g[k]);
+    }
+    otf_scene_free(scene);
+    otf_frames_free(frames);
+}
+END_TEST
+
 int main(void) {
     Suite *suite = suite_create("labview_loop");
     TCase *tc = tcase_create("readme");
     tcase_add_test(tc, haptic_loop_from_the_readme);
+    tcase_add_test(tc, teleop_loop_flat_equals_struct);
     suite_add_tcase(suite, tc);
     return otf_test_run(suite);
 }

@@ -89,8 +89,9 @@ def test_every_declared_function_matches_the_header(table, which, request):
 # Not bound: the thread-local message getter (the binding reads the copies instead), the
 # version pair (declared at load time, before the table) and the flat companions that
 # exist for callers without structs (bindings/labview); Python binds the struct forms.
-UNBOUND = {"otf_last_error", "otf_version", "otf_version_string", "otf_guidance_evaluate_flat"}
-UNBOUND_ENUMS = {"otf_guidance_flat"}
+UNBOUND = {"otf_last_error", "otf_version", "otf_version_string", "otf_guidance_evaluate_flat",
+           "otf_teleop_tick_flat"}
+UNBOUND_ENUMS = {"otf_guidance_flat", "otf_teleop_flat"}
 
 
 def test_every_header_function_is_bound(header, drivers_header):

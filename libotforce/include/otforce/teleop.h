@@ -105,6 +105,28 @@ OTF_API int otf_teleop_disengage(otf_teleop *teleop);
 OTF_API int otf_teleop_tick(otf_teleop_output *out, otf_teleop *teleop,
                             const otf_teleop_input *in);
 
+/* Where otf_teleop_tick_flat() puts each part of a tick's output in its array. */
+typedef enum otf_teleop_flat {
+    OTF_TELEOP_FLAT_FORCE = 0,         /* force_N, 3 values */
+    OTF_TELEOP_FLAT_STAGE_TARGET = 3,  /* stage_target_um, 3 values */
+    OTF_TELEOP_FLAT_TRAPPED = 6,       /* trapped_um, 3 values */
+    OTF_TELEOP_FLAT_FIELD = 9,         /* field_N, 3 values */
+    OTF_TELEOP_FLAT_FIXTURE = 12,      /* fixture_N, 3 values */
+    OTF_TELEOP_FLAT_DRAG = 15,         /* drag_N, 3 values */
+    OTF_TELEOP_FLAT_COUNT = 18         /* the array length out_capacity must reach */
+} otf_teleop_flat;
+
+/* otf_teleop_tick() for callers that cannot pass structs (LabVIEW, bindings/labview): the
+ * fields of otf_teleop_input as arguments, in its order, and the output written as
+ * OTF_TELEOP_FLAT_COUNT doubles at the otf_teleop_flat offsets plus the otf_teleop_flag
+ * bits. The same tick and the same safety rule: on any error the force is zero and the
+ * stage held, except for a NULL output or out_capacity below OTF_TELEOP_FLAT_COUNT
+ * (OTF_E_CAPACITY), which write nothing. */
+OTF_API int otf_teleop_tick_flat(double *out_values, size_t out_capacity, uint32_t *out_flags,
+                                 otf_teleop *teleop, uint32_t faults, double time_s,
+                                 const double stylus_mm[3], const double stylus_velocity_mm_s[3],
+                                 double haptic_age_s, double stage_age_s, double camera_age_s);
+
 OTF_API int otf_teleop_last_error_copy(char *buf, size_t buf_len, const otf_teleop *teleop);
 
 #ifdef __cplusplus

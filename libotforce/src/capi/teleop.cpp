@@ -1,4 +1,7 @@
 // C entry points of otforce/teleop.h.
+#include <cstring>
+#include <string>
+
 #include "capi/guard.hpp"
 #include "capi/handles.hpp"
 #include "otforce/teleop.h"
@@ -14,6 +17,31 @@ namespace {
 constexpr const char* options_name = "otf_teleop_options";
 constexpr const char* input_name = "otf_teleop_input";
 constexpr const char* output_name = "otf_teleop_output";
+
+// One tick, shared by the struct and the flat entry points: input_of() builds the input
+// inside the guard, so a bad input takes the same fail-safe path as a failing tick.
+template <class InputOf>
+int tick(const char* function, otf_teleop_output* out, otf_teleop* teleop, InputOf&& input_of) {
+    if (out == nullptr) return otf::capi::fail(otf::capi::error_of(teleop), function, OTF_E_NULL, "out is NULL");
+    otf_teleop_output result{};
+    const int status = otf::capi::guard(function, otf::capi::error_of(teleop), [&] {
+        otf::check_struct_size(output_name, out->struct_size, otf::Teleop::output_fields());
+        otf::capi::require("teleop", teleop);
+        teleop->teleop.tick(&result, input_of());
+    });
+    if (status == OTF_E_STRUCT_SIZE && teleop == nullptr) return status;
+    if (status != OTF_OK) {
+        // The safety rule: a tick that fails sends no force and holds the stage.
+        if (teleop != nullptr) teleop->teleop.fail_safe(&result);
+        else result = otf_teleop_output{};
+    }
+    if (otf::capi::guard(function, otf::capi::error_of(teleop), [&] {
+            otf::write_options(output_name, out, out->struct_size, result,
+                               otf::Teleop::output_fields());
+        }) != OTF_OK)
+        return OTF_E_STRUCT_SIZE;
+    return status;
+}
 
 }  // namespace
 
@@ -57,29 +85,56 @@ OTF_API int otf_teleop_disengage(otf_teleop* teleop) {
 }
 
 OTF_API int otf_teleop_tick(otf_teleop_output* out, otf_teleop* teleop, const otf_teleop_input* in) {
-    if (out == nullptr) return otf::capi::fail(otf::capi::error_of(teleop), __func__, OTF_E_NULL, "out is NULL");
-    otf_teleop_output result{};
-    const int status = otf::capi::guard(__func__, otf::capi::error_of(teleop), [&] {
-        otf::check_struct_size(output_name, out->struct_size, otf::Teleop::output_fields());
-        otf::capi::require("teleop", teleop);
+    return tick(__func__, out, teleop, [&] {
         otf_teleop_input input{};
         const otf_teleop_input blank = input;
         input = otf::read_options(input_name, otf::capi::require("in", in), blank,
                                   otf::Teleop::input_fields());
-        teleop->teleop.tick(&result, input);
+        return input;
     });
-    if (status == OTF_E_STRUCT_SIZE && teleop == nullptr) return status;
-    if (status != OTF_OK) {
-        // The safety rule: a tick that fails sends no force and holds the stage.
-        if (teleop != nullptr) teleop->teleop.fail_safe(&result);
-        else result = otf_teleop_output{};
-    }
-    if (otf::capi::guard(__func__, otf::capi::error_of(teleop), [&] {
-            otf::write_options(output_name, out, out->struct_size, result,
-                               otf::Teleop::output_fields());
-        }) != OTF_OK)
-        return OTF_E_STRUCT_SIZE;
-    return status;
+}
+
+OTF_API int otf_teleop_tick_flat(double* out_values, size_t out_capacity, uint32_t* out_flags,
+                                 otf_teleop* teleop, uint32_t faults, double time_s,
+                                 const double stylus_mm[3], const double stylus_velocity_mm_s[3],
+                                 double haptic_age_s, double stage_age_s, double camera_age_s) {
+    const int status = otf::capi::guard(__func__, otf::capi::error_of(teleop), [&] {
+        otf::capi::require("out_values", out_values);
+        otf::capi::require("out_flags", out_flags);
+        if (out_capacity < OTF_TELEOP_FLAT_COUNT)
+            throw otf::Error(OTF_E_CAPACITY, "out_capacity is " + std::to_string(out_capacity) +
+                                                 "; it must be at least OTF_TELEOP_FLAT_COUNT (" +
+                                                 std::to_string(OTF_TELEOP_FLAT_COUNT) + ")");
+    });
+    if (status != OTF_OK) return status;  // nowhere safe to write
+    otf_teleop_output out{};
+    out.struct_size = sizeof out;
+    const int ticked = tick(__func__, &out, teleop, [&] {
+        otf_teleop_input input{};
+        input.struct_size = sizeof input;
+        input.faults = faults;
+        input.time_s = time_s;
+        std::memcpy(input.stylus_mm, otf::capi::require("stylus_mm", stylus_mm), sizeof input.stylus_mm);
+        std::memcpy(input.stylus_velocity_mm_s,
+                    otf::capi::require("stylus_velocity_mm_s", stylus_velocity_mm_s),
+                    sizeof input.stylus_velocity_mm_s);
+        input.haptic_age_s = haptic_age_s;
+        input.stage_age_s = stage_age_s;
+        input.camera_age_s = camera_age_s;
+        return input;
+    });
+    const struct {
+        int at;
+        const double* xyz;
+    } vectors[] = {{OTF_TELEOP_FLAT_FORCE, out.force_N},
+                   {OTF_TELEOP_FLAT_STAGE_TARGET, out.stage_target_um},
+                   {OTF_TELEOP_FLAT_TRAPPED, out.trapped_um},
+                   {OTF_TELEOP_FLAT_FIELD, out.field_N},
+                   {OTF_TELEOP_FLAT_FIXTURE, out.fixture_N},
+                   {OTF_TELEOP_FLAT_DRAG, out.drag_N}};
+    for (const auto& v : vectors) std::memcpy(out_values + v.at, v.xyz, 3 * sizeof(double));
+    *out_flags = out.flags;
+    return ticked;
 }
 
 OTF_API int otf_teleop_last_error_copy(char* buf, size_t buf_len, const otf_teleop* teleop) {
