@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import ctypes
 from ctypes import POINTER, Structure, c_double, c_int, c_int32, c_size_t, c_uint32
-from typing import Any, Tuple
+from typing import Any, Optional, Tuple
 
 import numpy as np
 
@@ -116,7 +116,7 @@ def escape_calibrate(ramp: Any, t_s: Any, stage_velocity_um_s: Any, offset_x_um:
     return EscapeResult.of(out), per_ramp
 
 
-def escape_trap_options(fit: EscapeResult, stiffness_z_pN_per_um: float = None,
+def escape_trap_options(fit: EscapeResult, stiffness_z_pN_per_um: Optional[float] = None,
                         **opts: Any) -> dict:
     """Trap options (for Trap(**...)) from an escape calibration made with the escape
     options `opts`: the measured x, y stiffness and escape force; stiffness_z keeps the
