@@ -13,7 +13,10 @@ add_test(NAME python.pytest
 add_test(NAME python.example
          COMMAND ${OTF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/examples/force_map.py
                  --output ${CMAKE_CURRENT_BINARY_DIR}/force_map.png)
-set_tests_properties(python.pytest python.example PROPERTIES
+add_test(NAME python.example_calibrate
+         COMMAND ${OTF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/examples/calibrate.py
+                 --output ${CMAKE_CURRENT_BINARY_DIR}/spectrum.png)
+set_tests_properties(python.pytest python.example python.example_calibrate PROPERTIES
                      LABELS python ENVIRONMENT "${OTF_PYTEST_ENV}")
 
 # pip install into a fresh venv, against the library installed in a scratch prefix.

@@ -11,6 +11,7 @@ import sys
 import numpy as np
 
 import otforce
+from _plotting import pyplot_or_csv
 
 
 def build_scene() -> otforce.Scene:
@@ -51,15 +52,9 @@ def main() -> int:
     print(f"grid {args.grid}x{args.grid}: |F| from {magnitude.min():.4g} to "
           f"{magnitude.max():.4g} N; plan {plan.outcome.name.lower()}, "
           f"{len(plan.points_um)} vertices, {plan.length_um:.2f} um")
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        out = args.output.rsplit(".", 1)[0] + ".csv"
-        np.savetxt(out, np.column_stack([pts, forces, potentials]), delimiter=",",
-                   header="x_um,y_um,z_um,fx_N,fy_N,fz_N,potential_N_mm", comments="")
-        print(f"matplotlib is not installed; wrote {out}")
+    plt = pyplot_or_csv(args.output, "x_um,y_um,z_um,fx_N,fy_N,fz_N,potential_N_mm",
+                        np.column_stack([pts, forces, potentials]))
+    if plt is None:
         return 0
     fig, ax = plt.subplots(figsize=(7, 6))
     im = ax.pcolormesh(gx, gy, np.log10(magnitude + 1e-6), shading="auto", cmap="viridis")
