@@ -19,6 +19,8 @@ from .guidance import Forces, Governor, Guidance, Plan  # noqa: E402
 from . import calibration, learning, metrics  # noqa: E402
 from .trap import Trap  # noqa: E402
 from .teleop import Teleop, Tick  # noqa: E402
+from . import vision  # noqa: E402
+from .enums import ClassifyChannel, PixelFormat, SphereKind, ThresholdPolicy  # noqa: E402
 
 __all__ = [
     "LibraryNotFoundError", "OtfError", "VersionMismatchError", "library_version",
@@ -27,4 +29,5 @@ __all__ = [
     "physics", "Frames", "Scene", "Guidance", "Governor", "Forces", "Plan",
     "AxisBit", "EscapeDistribution", "TeleopFault", "TeleopFlag",
     "calibration", "learning", "metrics", "Trap", "Teleop", "Tick",
+    "vision", "ClassifyChannel", "PixelFormat", "SphereKind", "ThresholdPolicy",
 ]

@@ -105,6 +105,28 @@ class TeleopFlag(IntFlag):      # otf_teleop_flag (teleop.h)
     TRAVEL_CLAMPED = 16
 
 
+class PixelFormat(IntEnum):      # otf_pixel_format (vision.h)
+    GRAY8 = 8
+    GRAY16 = 16
+
+
+class SphereKind(IntEnum):       # otf_sphere_kind (vision.h)
+    UNKNOWN = 0
+    ANCHOR = 1
+    MOBILE = 2
+
+
+class ThresholdPolicy(IntEnum):  # otf_threshold_policy (vision.h)
+    AUTO = 0
+    FIXED = 1
+
+
+class ClassifyChannel(IntEnum):  # otf_classify_channel (vision.h)
+    INTENSITY = 0
+    FLUORESCENCE = 1
+    NONE = 2
+
+
 class AxisBit(IntFlag):         # otf_axis_bit (drivers: device.h)
     X = 1
     Y = 2
@@ -128,6 +150,10 @@ C_ENUMS = {
     "otf_escape_distribution": (EscapeDistribution, "OTF_ESCAPE_"),
     "otf_teleop_fault": (TeleopFault, "OTF_TELEOP_FAULT_"),
     "otf_teleop_flag": (TeleopFlag, "OTF_TELEOP_"),
+    "otf_pixel_format": (PixelFormat, "OTF_PIXEL_"),
+    "otf_sphere_kind": (SphereKind, "OTF_SPHERE_"),
+    "otf_threshold_policy": (ThresholdPolicy, "OTF_THRESHOLD_"),
+    "otf_classify_channel": (ClassifyChannel, "OTF_CLASSIFY_"),
 }
 # The drivers library's own enums (drivers/include/otforce/).
 C_DRIVER_ENUMS = {"otf_axis_bit": (AxisBit, "OTF_AXIS_")}

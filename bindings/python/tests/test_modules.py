@@ -186,3 +186,53 @@ def test_teleop_tick_steers_and_faults():
         gov.close()
         with pytest.raises(ValueError, match="otf_governor handle was closed"):
             tele.tick(0.006, [0, 0, 0])
+
+
+# --- vision (otforce/vision.h) ----------------------------------------------------------
+
+def test_vision_finds_rendered_spheres_with_their_classes():
+    truth = [(40.3, 50.7, 9.0, otforce.SphereKind.MOBILE), (90.2, 60.1, 8.5, otforce.SphereKind.ANCHOR),
+             (60.0, 110.4, 9.5, otforce.SphereKind.MOBILE)]
+    frame = otforce.vision.render(truth, 160, 160, snr=50, seed=3)
+    assert frame.dtype == np.uint16 and frame.shape == (160, 160)
+    with otforce.vision.Vision() as vision:
+        found = vision.detect(frame)
+    assert len(found) == 3
+    for x, y, r, kind in truth:
+        best = min(found, key=lambda s: (s.x_px - x) ** 2 + (s.y_px - y) ** 2)
+        assert abs(best.x_px - x) < 0.1 and abs(best.y_px - y) < 0.1 and abs(best.radius_px - r) < 0.2
+        assert best.kind == kind
+        assert best.x_um == pytest.approx(best.x_px * 0.2)
+
+
+def test_vision_8bit_and_empty_frames():
+    frame = otforce.vision.render([(30, 30, 8)], 64, 64, pixel_format=otforce.PixelFormat.GRAY8, seed=1)
+    assert frame.dtype == np.uint8
+    with otforce.vision.Vision() as vision:
+        assert len(vision.detect(frame)) == 1
+        assert vision.detect(np.full((64, 64), 10, dtype=np.uint8)) == []
+
+
+def test_vision_refuses_bad_frames():
+    with otforce.vision.Vision() as vision:
+        with pytest.raises(TypeError, match="uint8 or uint16"):
+            vision.detect(np.zeros((8, 8), dtype=np.float32))
+        with pytest.raises(ValueError, match="2-D"):
+            vision.detect(np.zeros((8, 8, 3), dtype=np.uint8))
+        with pytest.raises(ValueError, match="contiguous rows"):
+            vision.detect(np.zeros((8, 16), dtype=np.uint8)[:, ::2])
+        with pytest.raises(otforce.OtfError) as e:
+            otforce.vision.Vision(min_radius_px=20, max_radius_px=10)
+        assert e.value.status == otforce.Status.E_DOMAIN or e.value.status == otforce.Status.E_INVALID_ARG
+
+
+def test_tracker_keeps_ids_and_ties_the_trapped_sphere_to_the_beam():
+    with otforce.vision.Tracker() as tracker:
+        ids = None
+        for k in range(10):
+            spheres = [(20 + k, 20, 8), (60, 60 + 0.5 * k, 8)]
+            tracks = tracker.update(spheres, beam_px=(20 + k, 20))
+            now = [t.id for t in tracks]
+            ids = ids or now
+            assert now == ids
+        assert tracker.trapped_id == ids[0]

@@ -9,7 +9,7 @@ import cheader
 import otforce
 from otforce import _library
 from otforce.enums import C_DRIVER_ENUMS, C_ENUMS
-from otforce import calibration, drivers, frames, guidance, learning, metrics, scene, teleop, trap
+from otforce import calibration, drivers, frames, guidance, learning, metrics, scene, teleop, trap, vision
 
 INCLUDE = os.environ.get("OTFORCE_INCLUDE", "")
 GENERATED = os.environ.get("OTFORCE_GENERATED_INCLUDE", "")
@@ -34,12 +34,16 @@ STRUCTS = {"otf_frames_options": frames.FramesOptions, "otf_scene_options": scen
            "otf_teleop_options": teleop.TeleopOptions, "otf_teleop_input": teleop.TeleopInput,
            "otf_teleop_output": teleop.TeleopOutput,
            "otf_stage_options": drivers.StageOptions, "otf_haptic_options": drivers.HapticOptions,
-           "otf_camera_options": drivers.CameraOptions}
+           "otf_camera_options": drivers.CameraOptions,
+           "otf_vision_options": vision.VisionOptions, "otf_sphere": vision.SphereStruct,
+           "otf_render_options": vision.RenderOptions, "otf_tracker_options": vision.TrackerOptions,
+           "otf_track": vision.TrackStruct}
 HANDLES = {"otf_frames": frames.FramesPtr, "otf_scene": scene.ScenePtr,
            "otf_guidance": guidance.GuidancePtr, "otf_governor": guidance.GovernorPtr,
            "otf_trap": trap.TrapPtr, "otf_teleop": teleop.TeleopPtr,
            "otf_stage": drivers.StagePtr, "otf_haptic": drivers.HapticPtr,
-           "otf_camera": drivers.CameraPtr}
+           "otf_camera": drivers.CameraPtr, "otf_vision": vision.VisionPtr,
+           "otf_tracker": vision.TrackerPtr}
 
 
 @pytest.fixture(scope="module")
@@ -64,6 +68,8 @@ def expected_ctype(p):
     stars = p.type.count("*") + (1 if p.array_len else 0)
     if base == "char" and stars == 1:
         return ctypes.c_char_p
+    if base == "void" and stars == 1:
+        return ctypes.c_void_p  # a frame's pixels, 8 or 16 bits
     if base in HANDLES:
         t = HANDLES[base]
         return ctypes.POINTER(t) if stars == 2 else t

@@ -1,0 +1,193 @@
+"""Spheres from camera frames (otforce/vision.h; SPEC sections 1 and 9): detection with
+sub-pixel refinement, anchor/mobile classification, tracking over frames, and the synthetic
+camera. Frames are 2-D NumPy arrays of uint8 or uint16, rows contiguous; the centre of the
+top-left pixel is (0, 0). A Vision or Tracker serves one thread at a time."""
+from __future__ import annotations
+
+import ctypes
+from ctypes import POINTER, Structure, c_double, c_int, c_int32, c_size_t, c_uint32, c_uint64, c_void_p
+from typing import Any, List, Sequence
+
+import numpy as np
+
+from ._library import Handle, call, declare_all, opaque, options, options_dict, result, result_tuple
+from .enums import PixelFormat
+
+
+class VisionOptions(Structure):
+    _fields_ = [("struct_size", c_uint32), ("threshold_policy", c_int32), ("pixel_size_um", c_double),
+                ("min_radius_px", c_double), ("max_radius_px", c_double), ("threshold", c_double),
+                ("classify_channel", c_int32), ("reserved0", c_int32), ("class_contrast", c_double)]
+
+
+class SphereStruct(Structure):
+    _fields_ = [("struct_size", c_uint32), ("id", c_int32), ("kind", c_int32), ("neighbours", c_int32),
+                ("x_px", c_double), ("y_px", c_double), ("radius_px", c_double), ("x_um", c_double),
+                ("y_um", c_double), ("radius_um", c_double), ("amplitude", c_double), ("intensity", c_double),
+                ("background", c_double), ("psf_sigma_px", c_double), ("sigma_px", c_double),
+                ("sigma_radius_px", c_double)]
+
+
+class RenderOptions(Structure):
+    _fields_ = [("struct_size", c_uint32), ("pixel_format", c_int32), ("snr", c_double),
+                ("background_e", c_double), ("read_noise_e", c_double), ("gain_adu_per_e", c_double),
+                ("psf_sigma_px", c_double), ("anchor_brightness", c_double), ("seed", c_uint64),
+                ("noise", c_int32), ("reserved0", c_int32)]
+
+
+class TrackerOptions(Structure):
+    _fields_ = [("struct_size", c_uint32), ("max_missed_frames", c_int32), ("max_step_px", c_double),
+                ("trap_capture_px", c_double)]
+
+
+class TrackStruct(Structure):
+    _fields_ = [("struct_size", c_uint32), ("id", c_int32), ("kind", c_int32), ("trapped", c_int32),
+                ("frames_seen", c_int32), ("frames_missed", c_int32), ("detection", c_int32),
+                ("reserved0", c_int32), ("x_px", c_double), ("y_px", c_double), ("radius_px", c_double),
+                ("vx_px_per_frame", c_double), ("vy_px_per_frame", c_double)]
+
+
+Sphere = result_tuple("Sphere", SphereStruct)
+Track = result_tuple("Track", TrackStruct)
+
+VisionPtr = opaque("otf_vision")
+TrackerPtr = opaque("otf_tracker")
+_S = POINTER(SphereStruct)
+declare_all([
+    ("otf_vision_options_init", c_int, [POINTER(VisionOptions), c_uint32]),
+    ("otf_vision_new", c_int, [POINTER(VisionPtr), POINTER(VisionOptions)]),
+    ("otf_vision_get_options", c_int, [POINTER(VisionOptions), VisionPtr]),
+    ("otf_vision_detect", c_int, [POINTER(c_size_t), VisionPtr, c_void_p, c_int32, c_int32, c_size_t, c_int32]),
+    ("otf_vision_classify", c_int, [VisionPtr, c_void_p, c_int32, c_int32, c_size_t, c_int32]),
+    ("otf_vision_spheres", c_int, [_S, c_size_t, VisionPtr, c_uint32]),
+    ("otf_render_options_init", c_int, [POINTER(RenderOptions), c_uint32]),
+    ("otf_vision_render", c_int, [c_void_p, c_size_t, c_int32, c_int32, c_size_t, POINTER(RenderOptions), _S,
+                                  c_size_t, c_uint32]),
+    ("otf_tracker_options_init", c_int, [POINTER(TrackerOptions), c_uint32]),
+    ("otf_tracker_new", c_int, [POINTER(TrackerPtr), POINTER(TrackerOptions)]),
+    ("otf_tracker_update", c_int, [POINTER(c_size_t), TrackerPtr, _S, c_size_t, c_uint32, c_int32, c_double,
+                                   c_double]),
+    ("otf_tracker_tracks", c_int, [POINTER(TrackStruct), c_size_t, TrackerPtr, c_uint32]),
+    ("otf_tracker_trapped_id", c_int, [POINTER(c_int32), TrackerPtr]),
+])
+
+
+def _frame(name: str, value: Any) -> tuple:
+    """A checked frame: the array, its format and its row stride in bytes."""
+    if not isinstance(value, np.ndarray):
+        raise TypeError(f"{name} must be a 2-D numpy array of uint8 or uint16, not {type(value).__name__}")
+    if value.ndim != 2:
+        raise ValueError(f"{name} must be 2-D (height, width), not of shape {value.shape}")
+    formats = {np.dtype(np.uint8): PixelFormat.GRAY8, np.dtype(np.uint16): PixelFormat.GRAY16}
+    if value.dtype not in formats:
+        raise TypeError(f"{name} must be uint8 or uint16, not {value.dtype}; convert it explicitly")
+    if value.strides[1] != value.itemsize or value.strides[0] < value.shape[1] * value.itemsize:
+        raise ValueError(f"{name} must have contiguous rows (np.ascontiguousarray)")
+    if not value.dtype.isnative:
+        raise ValueError(f"{name} must be in native byte order")
+    return value, formats[value.dtype], value.strides[0]
+
+
+def _spheres_in(spheres: Sequence[Any]) -> Any:
+    """Spheres to render or track: Sphere tuples, or (x_px, y_px, radius_px[, kind]) rows."""
+    array = (SphereStruct * max(1, len(spheres)))()
+    for i, s in enumerate(spheres):
+        a = array[i]
+        a.struct_size = ctypes.sizeof(SphereStruct)
+        if isinstance(s, Sphere):
+            for f, _ in SphereStruct._fields_[1:]:
+                setattr(a, f, getattr(s, f))
+            continue
+        row = list(s)
+        if len(row) not in (3, 4):
+            raise ValueError(f"sphere {i} must be (x_px, y_px, radius_px[, kind]), not {s!r}")
+        a.x_px, a.y_px, a.radius_px = (float(v) for v in row[:3])
+        a.kind = int(row[3]) if len(row) == 4 else 0
+    return array
+
+
+class Vision(Handle):
+    """Vision(pixel_size_um=0.2, min_radius_px=5, max_radius_px=15, ...): the keywords are
+    the fields of otf_vision_options."""
+
+    _kind = "vision"
+
+    def __init__(self, **opts: Any) -> None:
+        self._create("otf_vision_new", ctypes.byref(options(VisionOptions, "otf_vision_options_init", opts)))
+
+    @property
+    def options(self) -> dict:
+        o = result(VisionOptions)
+        self._call("otf_vision_get_options", ctypes.byref(o), outputs=1)
+        return options_dict(o)
+
+    def detect(self, frame: Any) -> List[Sphere]:
+        """The spheres of one frame, sorted by id."""
+        pixels, fmt, stride = _frame("frame", frame)
+        count = c_size_t()
+        self._call("otf_vision_detect", ctypes.byref(count), pixels.ctypes.data_as(c_void_p),
+                   pixels.shape[1], pixels.shape[0], stride, int(fmt), outputs=1)
+        if count.value == 0:
+            return []
+        array = (SphereStruct * count.value)()
+        for a in array:
+            a.struct_size = ctypes.sizeof(SphereStruct)
+        self._call("otf_vision_spheres", array, count.value, ctypes.sizeof(SphereStruct), outputs=2)
+        return [Sphere.of(a) for a in array]
+
+    def classify(self, fluorescence: Any) -> None:
+        """Reclassifies the last detection from a fluorescence frame of the same size."""
+        pixels, fmt, stride = _frame("fluorescence", fluorescence)
+        self._call("otf_vision_classify", pixels.ctypes.data_as(c_void_p), pixels.shape[1], pixels.shape[0],
+                   stride, int(fmt))
+
+
+def render(spheres: Sequence[Any], width: int, height: int, **opts: Any) -> np.ndarray:
+    """The synthetic camera: a (height, width) frame of the spheres, uint16 unless
+    pixel_format=PixelFormat.GRAY8; the keywords are the fields of otf_render_options."""
+    o = options(RenderOptions, "otf_render_options_init", opts)
+    dtype = np.uint8 if o.pixel_format == PixelFormat.GRAY8 else np.uint16
+    out = np.zeros((int(height), int(width)), dtype=dtype)
+    array = _spheres_in(spheres)
+    call("otf_vision_render", out.ctypes.data_as(c_void_p), out.nbytes, int(width), int(height), out.strides[0],
+         ctypes.byref(o), array, len(spheres), ctypes.sizeof(SphereStruct))
+    return out
+
+
+class Tracker(Handle):
+    """Tracker(max_missed_frames=5, max_step_px=6, trap_capture_px=3): links detections
+    over frames into tracks with stable ids, one frame at a time."""
+
+    _kind = "tracker"
+
+    def __init__(self, **opts: Any) -> None:
+        self._create("otf_tracker_new", ctypes.byref(options(TrackerOptions, "otf_tracker_options_init", opts)))
+
+    def update(self, spheres: Sequence[Any], beam_px: Any = None) -> List[Track]:
+        """Adds one frame's detections; beam_px = (x, y) while the trap is on. Returns the
+        live tracks, sorted by id."""
+        array = _spheres_in(spheres)
+        count = c_size_t()
+        beam = (0.0, 0.0) if beam_px is None else tuple(float(v) for v in beam_px)
+        if len(beam) != 2:
+            raise ValueError("beam_px must be (x, y)")
+        self._call("otf_tracker_update", ctypes.byref(count), array, len(spheres), ctypes.sizeof(SphereStruct),
+                   0 if beam_px is None else 1, beam[0], beam[1], outputs=1)
+        if count.value == 0:
+            return []
+        tracks = (TrackStruct * count.value)()
+        for t in tracks:
+            t.struct_size = ctypes.sizeof(TrackStruct)
+        self._call("otf_tracker_tracks", tracks, count.value, ctypes.sizeof(TrackStruct), outputs=2)
+        return [Track.of(t) for t in tracks]
+
+    @property
+    def trapped_id(self) -> int:
+        """The trapped sphere's track id, or 0 when none is trapped."""
+        out = c_int32()
+        self._call("otf_tracker_trapped_id", ctypes.byref(out), outputs=1)
+        return out.value
+
+
+Vision.declare_handle(VisionPtr)
+Tracker.declare_handle(TrackerPtr)
