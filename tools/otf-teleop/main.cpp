@@ -70,6 +70,8 @@ const char* const usage_text =
     "  --snapshots DIR   a bird's-eye PNG every second\n"
     "  --video F.avi     the bird's-eye view as a video (Motion JPEG, 20 frames per second)\n"
     "  --window          show the bird's-eye view in a window, where a display exists\n"
+    "  --baseline-s T    first run the haptic thread T s doing nothing, and report its periods\n"
+    "                    beside the session's: the machine's own timing floor\n"
     "  --json            the session report as one JSON object\n"
     "  --no-realtime     do not ask for SCHED_FIFO for the haptic thread\n"
     "\n"
@@ -414,6 +416,7 @@ otf::teleop::ViewState view_state(Session& s, double t, const std::string& statu
 
 struct Stats {
     std::vector<double> periods_s;
+    std::vector<double> baseline_periods_s;  // the same loop doing nothing: the machine's floor
     long missed = 0;
     double max_force_step_N = 0;
     bool realtime = false;
@@ -436,7 +439,7 @@ int main(int argc, char** argv) {
             return otf::cli::exit_ok;
         }
         const otf::cli::Args args(words, {"haptic", "stage", "camera", "task", "duration-s", "condition", "log", "view", "snapshots",
-                                         "seed", "video"},
+                                         "seed", "video", "baseline-s"},
                                   {"json", "no-realtime", "window"});
         const double duration_s = args.number("duration-s", 30.0);
         if (!(duration_s > 0 && duration_s <= 3600)) throw otf::cli::UsageError("--duration-s must be in (0, 3600]");
@@ -572,11 +575,9 @@ int main(int argc, char** argv) {
         check_driver(otf_stage_stream_start(s.stage.get()));
         std::vector<double> camera_grab_s, camera_vision_s;  // the camera thread's alone
         std::thread camera_thread([&] {
-            // Above ordinary processes, below the haptic thread: it holds the specimen's and
-            // the scene's writer locks only briefly, and must not be preempted holding them.
-            sched_param camera_param{};
-            camera_param.sched_priority = sched_get_priority_max(SCHED_FIFO) / 4;
-            if (!args.flag("no-realtime")) pthread_setschedparam(pthread_self(), SCHED_FIFO, &camera_param);
+            // An ordinary thread: a real-time one rendering or detecting for tens of ms would
+            // keep the drivers' (ordinary) stream thread off the CPU while it holds the lock
+            // the haptic thread's next target waits on.
             Frame f;
             while (!s.stop) {
                 const double next = monotonic_s() + 1.0 / 30;
@@ -596,6 +597,9 @@ int main(int argc, char** argv) {
         });
         Stats stats;
         stats.periods_s.reserve(static_cast<std::size_t>(duration_s / period_s) + 16);
+        const double baseline_s = args.number("baseline-s", 0.0);
+        if (!(baseline_s >= 0 && baseline_s <= 600)) throw otf::cli::UsageError("--baseline-s must be in [0, 600]");
+        stats.baseline_periods_s.reserve(static_cast<std::size_t>(baseline_s / period_s) + 16);
         std::vector<LogRow> log;
         log.reserve(static_cast<std::size_t>(duration_s / period_s) + 16);
         std::string outcome = "time limit";
@@ -608,6 +612,16 @@ int main(int argc, char** argv) {
             sched_param param{};
             param.sched_priority = sched_get_priority_max(SCHED_FIFO) / 2;
             stats.realtime = !args.flag("no-realtime") && pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) == 0;
+            // The baseline: the same thread, priority and clock, sleeping to the same
+            // deadlines and doing nothing; what the machine itself allows.
+            for (double t = monotonic_s(), next = t + period_s, end = t + baseline_s; t < end;) {
+                timespec wake{static_cast<time_t>(next), static_cast<long>((next - std::floor(next)) * 1e9)};
+                clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake, nullptr);
+                const double now = monotonic_s();
+                stats.baseline_periods_s.push_back(now - t);
+                t = now;
+                next = std::max(next + period_s, now + 0.5 * period_s);
+            }
             const double t0 = monotonic_s();
             double next = t0 + period_s, previous = t0;
             Vector3d last_force = Vector3d::Zero(), stylus_mm = Vector3d::Zero(), velocity = Vector3d::Zero();
@@ -800,7 +814,16 @@ int main(int argc, char** argv) {
         long within = 0;
         for (double p : stats.periods_s) within += std::fabs(p - period_s) <= 0.0002;
         const double within_share = stats.periods_s.empty() ? NAN : static_cast<double>(within) / static_cast<double>(stats.periods_s.size());
+        const auto& base = stats.baseline_periods_s;
+        long base_within = 0;
+        for (double p : base) base_within += std::fabs(p - period_s) <= 0.0002;
         if (json) {
+            if (!base.empty())
+                std::printf("{\"baseline\": {\"ticks\": %zu, \"period_median_ms\": %.4f, \"period_p99_ms\": %.4f, "
+                            "\"period_p999_ms\": %.4f, \"period_max_ms\": %.4f, \"within_0_2_ms_share\": %.5f}, \"session\": ",
+                            base.size(), quantile(base, 0.5) * 1e3, quantile(base, 0.99) * 1e3, quantile(base, 0.999) * 1e3,
+                            *std::max_element(base.begin(), base.end()) * 1e3,
+                            static_cast<double>(base_within) / static_cast<double>(base.size()));
             std::printf("{\"outcome\": \"%s\", \"condition\": \"%s\", \"ticks\": %zu, \"realtime\": %s, "
                         "\"period_median_ms\": %.4f, \"period_p99_ms\": %.4f, \"period_p999_ms\": %.4f, \"period_max_ms\": %.4f, "
                         "\"within_0_2_ms_share\": %.5f, \"missed_deadlines\": %ld, \"faulted_ticks\": %ld, \"max_force_step_N\": %.5f, "
@@ -815,8 +838,14 @@ int main(int argc, char** argv) {
                             "\"final_angle_deg\": %.4f, \"final_elevation_um\": %.4f, \"bound\": %d",
                             m.completion_time_s, m.steering_contact_s, m.steering_max_penetration_um, m.binding_contact_s,
                             m.binding_max_penetration_um, m.binding_max_angle_deg, m.final_angle_deg, m.final_elevation_um, m.bound);
-            std::printf("}\n");
+            std::printf(base.empty() ? "}\n" : "}}\n");
         } else {
+            if (!base.empty())
+                std::printf("baseline (the same thread doing nothing, %zu ticks): median %.3f ms, p99 %.3f ms, p99.9 %.3f ms, "
+                            "max %.3f ms; %.2f %% within 1 +- 0.2 ms\n",
+                            base.size(), quantile(base, 0.5) * 1e3, quantile(base, 0.99) * 1e3, quantile(base, 0.999) * 1e3,
+                            *std::max_element(base.begin(), base.end()) * 1e3,
+                            100.0 * static_cast<double>(base_within) / static_cast<double>(base.size()));
             std::printf("\nsession: %s after %.2f s (%s), %zu ticks, %ld missed deadlines, realtime %s\n", outcome.c_str(),
                         log.empty() ? 0.0 : log.back().t_s, condition.c_str(), stats.periods_s.size(), stats.missed,
                         stats.realtime ? "yes" : "no");
