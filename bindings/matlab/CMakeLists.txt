@@ -32,5 +32,5 @@ if(BUILD_TESTING)
                    --eval ${OTF_OCTAVE_CODE})
   set_tests_properties(matlab.octave PROPERTIES LABELS matlab
                        ENVIRONMENT "${OTF_BINDING_ENV}"
-                       PASS_REGULAR_EXPRESSION "11 of 11 tests passed")
+                       PASS_REGULAR_EXPRESSION "12 of 12 tests passed")
 endif()

@@ -434,6 +434,24 @@ static const field_t teleop_output_fields[] = {
     FIELD(otf_teleop_output, fixture_N, F_DOUBLE3),
     FIELD(otf_teleop_output, drag_N, F_DOUBLE3), {NULL, 0, F_DOUBLE}};
 
+static const field_t vision_option_fields[] = {
+    FIELD(otf_vision_options, threshold_policy, F_INT32),
+    FIELD(otf_vision_options, pixel_size_um, F_DOUBLE),
+    FIELD(otf_vision_options, min_radius_px, F_DOUBLE),
+    FIELD(otf_vision_options, max_radius_px, F_DOUBLE),
+    FIELD(otf_vision_options, threshold, F_DOUBLE),
+    FIELD(otf_vision_options, classify_channel, F_INT32),
+    FIELD(otf_vision_options, class_contrast, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t render_option_fields[] = {
+    FIELD(otf_render_options, pixel_format, F_INT32),
+    FIELD(otf_render_options, snr, F_DOUBLE),
+    FIELD(otf_render_options, background_e, F_DOUBLE),
+    FIELD(otf_render_options, read_noise_e, F_DOUBLE),
+    FIELD(otf_render_options, gain_adu_per_e, F_DOUBLE),
+    FIELD(otf_render_options, psf_sigma_px, F_DOUBLE),
+    FIELD(otf_render_options, anchor_brightness, F_DOUBLE),
+    FIELD(otf_render_options, noise, F_INT32), {NULL, 0, F_DOUBLE}};
+
 /* Overwrites the defaults in *opts with the fields of the struct argument i, if given.
  * An unknown field name is an error that lists the known ones. */
 static void arg_options(const args_t *a, int i, const field_t *table, void *opts) {
@@ -528,7 +546,10 @@ static void cmd_constants(const args_t *a, mxArray *out[]) {
         {"TELEOP_FAULT_CAMERA", OTF_TELEOP_FAULT_CAMERA},
         {"TELEOP_ENGAGED", OTF_TELEOP_ENGAGED}, {"TELEOP_FAULTED", OTF_TELEOP_FAULTED},
         {"TELEOP_SATURATED", OTF_TELEOP_SATURATED}, {"TELEOP_SPEED_LIMITED", OTF_TELEOP_SPEED_LIMITED},
-        {"TELEOP_TRAVEL_CLAMPED", OTF_TELEOP_TRAVEL_CLAMPED}};
+        {"TELEOP_TRAVEL_CLAMPED", OTF_TELEOP_TRAVEL_CLAMPED},
+        {"PIXEL_GRAY8", OTF_PIXEL_GRAY8}, {"PIXEL_GRAY16", OTF_PIXEL_GRAY16},
+        {"SPHERE_UNKNOWN", OTF_SPHERE_UNKNOWN}, {"SPHERE_ANCHOR", OTF_SPHERE_ANCHOR},
+        {"SPHERE_MOBILE", OTF_SPHERE_MOBILE}};
     const int n = (int)(sizeof c / sizeof c[0]);
     const char *names[sizeof c / sizeof c[0]];
     int i;
@@ -1117,6 +1138,109 @@ static void cmd_teleop_tick(const args_t *a, mxArray *out[]) {
     out[0] = options_out(teleop_output_fields, &o);
 }
 
+/* --- vision: one-shot detection and the synthetic camera ------------------------------ */
+
+/* A uint8 or uint16 H-by-W matrix as a row-major C frame (MATLAB stores columns): the
+ * caller mxFree's the copy. x is the column, y the row, both from 0 at the first pixel. */
+static void *arg_frame(const args_t *a, int i, int32_t *width, int32_t *height, int32_t *format) {
+    const mxArray *m = arg(a, i);
+    size_t rows, cols, r, c, bytes;
+    unsigned char *copy;
+    if ((!mxIsUint8(m) && !mxIsUint16(m)) || mxIsComplex(m) || mxGetNumberOfDimensions(m) != 2 ||
+        mxGetNumberOfElements(m) == 0)
+        fail_arg(a->command, "the frame must be a non-empty 2-D uint8 or uint16 matrix");
+    rows = mxGetM(m);
+    cols = mxGetN(m);
+    if (rows > 65536 || cols > 65536) fail_arg(a->command, "the frame is larger than 65536 px on a side");
+    bytes = mxIsUint8(m) ? 1 : 2;
+    copy = (unsigned char *)mxMalloc(rows * cols * bytes);
+    for (c = 0; c < cols; ++c)
+        for (r = 0; r < rows; ++r)
+            memcpy(copy + (r * cols + c) * bytes, (const unsigned char *)mxGetData(m) + (c * rows + r) * bytes, bytes);
+    *width = (int32_t)cols;
+    *height = (int32_t)rows;
+    *format = bytes == 1 ? OTF_PIXEL_GRAY8 : OTF_PIXEL_GRAY16;
+    return copy;
+}
+
+/* spheres = vision_detect(frame[, options]): a struct array, one element per sphere. */
+static void cmd_vision_detect(const args_t *a, mxArray *out[]) {
+    static const char *names[] = {"id", "kind", "x_px", "y_px", "radius_px", "x_um", "y_um", "radius_um",
+                                  "intensity", "sigma_px"};
+    int32_t width, height, format;
+    void *pixels = arg_frame(a, 0, &width, &height, &format);
+    otf_vision_options opts;
+    otf_vision *vision = NULL;
+    otf_sphere *spheres;
+    size_t count = 0, k;
+    int status;
+    check(otf_vision_options_init(&opts, sizeof opts), a->command, NULL);
+    arg_options(a, 1, vision_option_fields, &opts);
+    check(otf_vision_new(&vision, &opts), a->command, NULL);
+    status = otf_vision_detect(&count, vision, pixels, width, height,
+                               (size_t)width * (format == OTF_PIXEL_GRAY8 ? 1 : 2), format);
+    mxFree(pixels);
+    if (status != OTF_OK) {
+        char message[1024];
+        otf_vision_last_error_copy(message, sizeof message, vision);
+        otf_vision_free(vision);
+        mexErrMsgIdAndTxt(status_id(status), "%s [%s, %d]", message, status_id(status) + 8, status);
+    }
+    spheres = (otf_sphere *)mxCalloc(count > 0 ? count : 1, sizeof *spheres);
+    for (k = 0; k < count; ++k) spheres[k].struct_size = sizeof *spheres;
+    status = count > 0 ? otf_vision_spheres(spheres, count, vision, sizeof *spheres) : OTF_OK;
+    otf_vision_free(vision);
+    check(status, a->command, NULL);
+    out[0] = mxCreateStructMatrix(1, count, 10, names);
+    for (k = 0; k < count; ++k) {
+        const otf_sphere *s = &spheres[k];
+        const double v[10] = {s->id, s->kind, s->x_px, s->y_px, s->radius_px, s->x_um, s->y_um, s->radius_um,
+                              s->intensity, s->sigma_px};
+        int f;
+        for (f = 0; f < 10; ++f) mxSetFieldByNumber(out[0], k, f, mxCreateDoubleScalar(v[f]));
+    }
+    mxFree(spheres);
+}
+
+/* frame = vision_render(spheres, width, height[, options]): spheres is N-by-4, rows
+ * [x_px y_px radius_px kind]; the frame is uint16 (uint8 with pixel_format 8). */
+static void cmd_vision_render(const args_t *a, mxArray *out[]) {
+    const mxArray *m = arg(a, 0);
+    const int32_t width = (int32_t)arg_integer(a, 1, "width", 1, 65536);
+    const int32_t height = (int32_t)arg_integer(a, 2, "height", 1, 65536);
+    otf_render_options opts;
+    otf_sphere *spheres;
+    size_t n, k, r, c, bytes;
+    unsigned char *frame;
+    int status;
+    if (!is_real_double(m) || mxGetNumberOfDimensions(m) != 2 || (mxGetN(m) != 4 && mxGetNumberOfElements(m) != 0))
+        fail_arg(a->command, "spheres must be a real double N-by-4 matrix [x_px y_px radius_px kind]");
+    n = mxGetNumberOfElements(m) == 0 ? 0 : mxGetM(m);
+    check(otf_render_options_init(&opts, sizeof opts), a->command, NULL);
+    arg_options(a, 3, render_option_fields, &opts);
+    bytes = opts.pixel_format == OTF_PIXEL_GRAY8 ? 1 : 2;
+    spheres = (otf_sphere *)mxCalloc(n > 0 ? n : 1, sizeof *spheres);
+    for (k = 0; k < n; ++k) {
+        spheres[k].struct_size = sizeof *spheres;
+        spheres[k].x_px = mxGetPr(m)[k];
+        spheres[k].y_px = mxGetPr(m)[n + k];
+        spheres[k].radius_px = mxGetPr(m)[2 * n + k];
+        spheres[k].kind = (int32_t)mxGetPr(m)[3 * n + k];
+    }
+    frame = (unsigned char *)mxMalloc((size_t)width * (size_t)height * bytes);
+    status = otf_vision_render(frame, (size_t)width * (size_t)height * bytes, width, height, (size_t)width * bytes,
+                               &opts, spheres, n, sizeof *spheres);
+    mxFree(spheres);
+    if (status != OTF_OK) mxFree(frame);
+    check(status, a->command, NULL);
+    out[0] = mxCreateNumericMatrix((size_t)height, (size_t)width, bytes == 1 ? mxUINT8_CLASS : mxUINT16_CLASS, mxREAL);
+    for (r = 0; r < (size_t)height; ++r)
+        for (c = 0; c < (size_t)width; ++c)
+            memcpy((unsigned char *)mxGetData(out[0]) + (c * (size_t)height + r) * bytes,
+                   frame + (r * (size_t)width + c) * bytes, bytes);
+    mxFree(frame);
+}
+
 /* name, handler, fewest and most inputs after the command, outputs */
 static const struct command {
     const char *name;
@@ -1124,6 +1248,8 @@ static const struct command {
     int min_in, max_in, outs;
 } commands[] = {
     {"version", cmd_version, 0, 0, 1},
+    {"vision_detect", cmd_vision_detect, 1, 2, 1},
+    {"vision_render", cmd_vision_render, 3, 4, 1},
     {"strerror", cmd_strerror, 1, 1, 1},
     {"constants", cmd_constants, 0, 0, 1},
     {"physics_water_viscosity", cmd_physics, 1, 1, 1},

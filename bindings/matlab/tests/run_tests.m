@@ -1,15 +1,15 @@
 function run_tests(vectors_json)
 %RUN_TESTS Octave/MATLAB tests of the +otforce package: the shared test vectors
 %   (tests/data/vectors.json, to its tolerances), calibration on the synthetic data of
-%   tests/data, the trap, teleop, the errors and the handle table. Exits with status 1
+%   tests/data, the trap, teleop, vision, the errors and the handle table. Exits with status 1
 %   on the first failure when run non-interactively.
 v = jsondecode(fileread(vectors_json));
 data = fileparts(vectors_json);
 tests = {@() test_physics(v), @() test_field(v), @() test_fixture(v), @test_errors, ...
          @test_handles, @test_queries, @() test_learning(v), @() test_metrics(v), ...
-         @() test_calibration(data), @test_trap, @test_teleop};
+         @() test_calibration(data), @test_trap, @test_teleop, @test_vision};
 names = {'physics vectors', 'field vectors', 'fixture vectors', 'errors', 'handles', 'queries', ...
-         'learning vectors', 'metrics vectors', 'calibration', 'trap', 'teleop'};
+         'learning vectors', 'metrics vectors', 'calibration', 'trap', 'teleop', 'vision'};
 failed = 0;
 for k = 1:numel(tests)
   try
@@ -339,4 +339,26 @@ otforce.teleop_disengage(tele);
 otforce.governor_free(gov);
 expect_error(@() otforce.teleop_tick(tele, struct('time_s', 0.004)), 'otforce:bad_argument', 'governor handle this one uses was freed');
 otforce.teleop_free(tele); otforce.guidance_free(g); otforce.frames_free(f); otforce.scene_free(s);
+end
+
+function test_vision()
+c = otforce.constants();
+truth = [40.3 50.7 9.0 c.SPHERE_MOBILE; 90.2 60.1 8.5 c.SPHERE_ANCHOR; 60.0 110.4 9.5 c.SPHERE_MOBILE];
+frame = otforce.vision_render(truth, 160, 160, struct('snr', 50));
+assert(isa(frame, 'uint16') && isequal(size(frame), [160 160]));
+found = otforce.vision_detect(frame);
+assert(numel(found) == 3, 'three spheres, not %d', numel(found));
+for k = 1:3
+  d = ([found.x_px] - truth(k, 1)).^2 + ([found.y_px] - truth(k, 2)).^2;
+  [~, j] = min(d);
+  close_to(found(j).x_px, truth(k, 1), struct('relative', 0, 'absolute', 0.1), 'x_px');
+  close_to(found(j).y_px, truth(k, 2), struct('relative', 0, 'absolute', 0.1), 'y_px');
+  close_to(found(j).radius_px, truth(k, 3), struct('relative', 0, 'absolute', 0.2), 'radius_px');
+  assert(found(j).kind == truth(k, 4), 'kind of sphere %d', k);
+end
+empty = otforce.vision_detect(uint8(10 * ones(64, 64)));
+assert(isempty(empty));
+expect_error(@() otforce.vision_detect(ones(8, 8)), 'otforce:bad_argument', 'uint8 or uint16');
+expect_error(@() otforce.vision_detect(frame, struct('min_radius_px', 20, 'max_radius_px', 10)), ...
+             'otforce:E_DOMAIN', 'radius range');
 end
