@@ -462,3 +462,14 @@ otf_tool_test(sim_experiment2 0 "\"V\\+H\": \\{\"success_rate\": \\{\"mean\": [0
 otf_tool_test(sim_table 0 "binding: max angular deviation" ${SIM} experiment1 --trials 2)
 otf_tool_test(sim_bad_trials 2 "--trials takes a whole number" ${SIM} experiment1 --trials 0)
 otf_tool_test(sim_unknown 2 "unknown command 'experiment3'" ${SIM} experiment3)
+
+# otf-calibrate run: a whole escape calibration on the simulated rig (trap model, stage,
+# camera and vision), against the simulated trap's truth: 10 pN/um, 3.3 pN.
+otf_tool_test(calibrate_run 0 "\"escape_force_pN\": 3\\.[0-4][0-9]*.*\"stiffness_pN_per_um\": (9\\.[5-9]|10\\.[0-4])[0-9]*,"
+              ${CALIBRATE} run --radius-um 1.75 --temperature-c 20 --height-um 1.925 --ramps 3 --json
+              --csv ${CMAKE_CURRENT_BINARY_DIR}/run-ramps.csv)
+otf_tool_test(calibrate_run_real_rig 2 "drives the simulated rig"
+              ${CALIBRATE} run --stage jena-nv40:///dev/null --radius-um 1.75 --temperature-c 20 --height-um 1.925)
+otf_tool_test(calibrate_run_bad_ramps 2 "--ramps takes a whole number"
+              ${CALIBRATE} run --radius-um 1.75 --temperature-c 20 --height-um 1.925 --ramps 0)
+otf_tool_test(calibrate_run_needs_radius 2 "run needs --radius-um" ${CALIBRATE} run --temperature-c 20)

@@ -7,8 +7,8 @@ target_include_directories(otf_cli SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
 target_link_libraries(otf_cli PUBLIC otforce::otforce
   PRIVATE ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_CORE})
 
-add_executable(otf-calibrate otf-calibrate/main.cpp otf-calibrate/fits.cpp)
-target_link_libraries(otf-calibrate PRIVATE otf_cli)
+add_executable(otf-calibrate otf-calibrate/main.cpp otf-calibrate/fits.cpp otf-calibrate/run.cpp)
+target_link_libraries(otf-calibrate PRIVATE otf_cli otf_sim otforce::otforce_drivers)
 
 add_executable(otf-bench-guidance otf-bench-guidance/main.cpp)
 target_link_libraries(otf-bench-guidance PRIVATE otf_cli)

@@ -71,34 +71,41 @@ void plot_escape(const std::string& path, const otf_escape_result& r, int distri
 }  // namespace
 
 cli::Report escape(const cli::Args& args, const std::string& input) {
+    const Csv csv = Csv::read(input, {{"ramp"}, {"t_s"}, {"stage_velocity_um_s"},
+                                      {"offset_x_um", true, true}, {"offset_y_um", true, true}});
+    EscapeSamples samples;
+    for (std::size_t i = 0; i < csv.rows(); ++i) {
+        const double id = csv.column("ramp")[i];
+        if (id != std::floor(id) || std::fabs(id) > 2147483647.0)
+            throw InputError(csv.where(i) + ", column ramp: " + otf::cli::format_value("%g", id) + " is not a whole number");
+        samples.ramp.push_back(static_cast<std::int32_t>(id));
+    }
+    samples.t_s = csv.column("t_s");
+    samples.stage_velocity_um_s = csv.column("stage_velocity_um_s");
+    samples.offset_x_um = csv.column("offset_x_um");
+    samples.offset_y_um = csv.column("offset_y_um");
+    return escape_fit(args, samples, "escape");
+}
+
+cli::Report escape_fit(const cli::Args& args, const EscapeSamples& samples, const std::string& command) {
     otf_escape_options o;
     cli::check(otf_escape_options_init(&o, sizeof o));
-    o.radius_um = args.number("radius-um", "escape");
-    o.temperature_c = args.number("temperature-c", "escape");
-    o.working_height_um = args.number("height-um", "escape");
+    o.radius_um = args.number("radius-um", command);
+    o.temperature_c = args.number("temperature-c", command);
+    o.working_height_um = args.number("height-um", command);
     o.ramp_height_um = args.number("ramp-height-um", o.ramp_height_um);
     o.threshold_um = args.number("threshold-um", o.threshold_um);
     o.linear_fraction = args.number("linear-fraction", o.linear_fraction);
     o.safety_margin = args.number("safety-margin", o.safety_margin);
     o.governor_escape_probability = args.number("governor-probability", o.governor_escape_probability);
     o.distribution = distribution_of(args);
-
-    const Csv csv = Csv::read(input, {{"ramp"}, {"t_s"}, {"stage_velocity_um_s"},
-                                      {"offset_x_um", true, true}, {"offset_y_um", true, true}});
-    std::vector<std::int32_t> ramp;
-    for (std::size_t i = 0; i < csv.rows(); ++i) {
-        const double id = csv.column("ramp")[i];
-        if (id != std::floor(id) || std::fabs(id) > 2147483647.0)
-            throw InputError(csv.where(i) + ", column ramp: " + otf::cli::format_value("%g", id) + " is not a whole number");
-        ramp.push_back(static_cast<std::int32_t>(id));
-    }
-    std::vector<double> per_ramp(csv.rows());
+    const std::size_t n = samples.ramp.size();
+    std::vector<double> per_ramp(n);
     otf_escape_result r{};
     r.struct_size = sizeof r;
-    cli::check(otf_escape_calibrate(&r, per_ramp.data(), per_ramp.size(), &o, ramp.data(),
-                                    csv.column("t_s").data(), csv.column("stage_velocity_um_s").data(),
-                                    csv.column("offset_x_um").data(), csv.column("offset_y_um").data(),
-                                    csv.rows()));
+    cli::check(otf_escape_calibrate(&r, per_ramp.data(), per_ramp.size(), &o, samples.ramp.data(), samples.t_s.data(),
+                                    samples.stage_velocity_um_s.data(), samples.offset_x_um.data(),
+                                    samples.offset_y_um.data(), n));
     per_ramp.resize(static_cast<std::size_t>(r.ramp_count));
     if (args.has("plot")) plot_escape(args.text("plot", ""), r, o.distribution, per_ramp);
     return {{

@@ -1,11 +1,24 @@
 // otf-calibrate's data commands: escape ramps, the height fit and the power spectrum.
 #pragma once
 
+#include <cstdint>
+#include <string>
+#include <vector>
+
 #include "cli/cli.hpp"
 
 namespace otf::calibrate {
 
+// Escape-ramp samples in the columns of the ramp CSV (ramp,t_s,stage_velocity_um_s,
+// offset_x_um,offset_y_um); a NaN offset marks a lost bead.
+struct EscapeSamples {
+    std::vector<std::int32_t> ramp;
+    std::vector<double> t_s, stage_velocity_um_s, offset_x_um, offset_y_um;
+};
+
 cli::Report escape(const cli::Args& args, const std::string& input);
+// The escape fit of samples, with the options of `command` (escape or run).
+cli::Report escape_fit(const cli::Args& args, const EscapeSamples& samples, const std::string& command);
 cli::Report heights(const cli::Args& args, const std::string& input);
 cli::Report psd(const cli::Args& args, const std::string& input);
 

@@ -7,6 +7,7 @@
 
 #include "cli/cli.hpp"
 #include "otf-calibrate/fits.hpp"
+#include "otf-calibrate/run.hpp"
 #include "otforce/otforce.h"
 
 namespace {
@@ -54,6 +55,15 @@ const char* const usage_text =
     "      frequency-dependent drag and inertia of a bead in bulk (RHO default 1050).\n"
     "      -> stiffness_pN_per_um, stiffness_err_pN_per_um, corner_frequency_hz,\n"
     "         diffusion_um2_per_s, equipartition_stiffness_pN_per_um (and errors)\n"
+    "  run [--stage sim:] [--camera sim:] --radius-um R --temperature-c T --height-um H\n"
+    "      [--ramps N] [--ramp-height-um Z] [--start-velocity-um-s V0]\n"
+    "      [--step-velocity-um-s DV] [--max-velocity-um-s VMAX] [--leg-um L]\n"
+    "      [--frame-rate-hz F] [--seed S] [--csv RAMPS.csv] [escape's fit options]\n"
+    "      a whole escape calibration on the simulated rig: N ramps (default 10) move the\n"
+    "      stage back and forth across L um (40) at speeds rising by DV (5) from V0 (10)\n"
+    "      um/s, Z um (20 R) above the glass; vision follows the bead at F frames/s (50)\n"
+    "      until it is lost; the samples (written to RAMPS.csv) are fitted as by escape.\n"
+    "      -> the keys of escape\n"
     "\n"
     "A fit that does not converge prints its best estimate on stderr only, and exits 1.\n"
     "\n"
@@ -125,6 +135,7 @@ struct Command {
     std::vector<std::string> flags;                                   // besides --json, --help
     std::vector<Row> (*compute)(const Args&);                         // from options alone
     otf::cli::Report (*fit)(const Args&, const std::string& input);  // from an input file
+    otf::cli::Report (*measure)(const Args&) = nullptr;              // from the rig
 };
 
 const Command commands[] = {
@@ -146,6 +157,13 @@ const Command commands[] = {
       "fit-min-hz", "fit-max-hz", "block-length", "bead-density-kg-m3", "plot"},
      {"hydrodynamic"},
      nullptr, otf::calibrate::psd},
+    {"run",
+     {"stage", "camera", "radius-um", "temperature-c", "height-um", "ramp-height-um", "ramps",
+      "start-velocity-um-s", "step-velocity-um-s", "max-velocity-um-s", "leg-um", "frame-rate-hz",
+      "seed", "csv", "threshold-um", "linear-fraction", "distribution", "safety-margin",
+      "governor-probability", "plot"},
+     {},
+     nullptr, nullptr, otf::calibrate::run},
 };
 
 }  // namespace
@@ -176,6 +194,8 @@ int main(int argc, char** argv) {
             const Args args(rest, command.options, flags);
             if (command.fit)
                 return otf::cli::emit("otf-calibrate", command.fit(args, input), args.flag("json"));
+            if (command.measure)
+                return otf::cli::emit("otf-calibrate", command.measure(args), args.flag("json"));
             otf::cli::print_report(command.compute(args), args.flag("json"));
             return otf::cli::exit_ok;
         }

@@ -138,7 +138,7 @@ WorldEvent World::step(const Eigen::Vector3d& stage_um, double dt_s) {
 }
 
 void World::render(std::vector<std::uint16_t>* frame, int width, int height, double pixel_size_um,
-                   const Eigen::Vector3d& stage_um, std::uint64_t frame_seed) const {
+                   const Eigen::Vector3d& stage_um, std::uint64_t frame_seed, const Eigen::Vector2d& origin_px) const {
     std::vector<otf_sphere> drawn;
     {
         std::lock_guard<std::mutex> lock(mutex_);
@@ -146,8 +146,8 @@ void World::render(std::vector<std::uint16_t>* frame, int width, int height, dou
             otf_sphere o{};
             o.struct_size = sizeof o;
             const Eigen::Vector3d camera_um = s.position_um + stage_um;
-            o.x_px = camera_um.x() / pixel_size_um;
-            o.y_px = camera_um.y() / pixel_size_um;
+            o.x_px = camera_um.x() / pixel_size_um - origin_px.x();
+            o.y_px = camera_um.y() / pixel_size_um - origin_px.y();
             o.radius_px = s.radius_um / pixel_size_um;
             o.kind = s.anchor ? OTF_SPHERE_ANCHOR : OTF_SPHERE_MOBILE;
             drawn.push_back(o);

@@ -55,9 +55,11 @@ public:
     std::vector<WorldSphere> spheres() const;  // a consistent copy, for the camera thread
     Eigen::Vector3d beam_camera_um() const { return beam_camera_um_; }
 
-    // The camera's frame (16-bit) with the stage at stage_um: pixel_size_um per pixel.
+    // The camera's frame (16-bit) with the stage at stage_um: pixel_size_um per pixel. The
+    // frame's top-left pixel is the camera's pixel origin_px (a region of interest).
     void render(std::vector<std::uint16_t>* frame, int width, int height, double pixel_size_um,
-                const Eigen::Vector3d& stage_um, std::uint64_t frame_seed) const;
+                const Eigen::Vector3d& stage_um, std::uint64_t frame_seed,
+                const Eigen::Vector2d& origin_px = Eigen::Vector2d::Zero()) const;
 
 private:
     WorldSphere* find(std::int32_t id);

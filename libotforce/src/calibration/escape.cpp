@@ -290,7 +290,9 @@ otf_escape_result calibrate_escape(const otf_escape_options& o, const EscapeSamp
         for (std::size_t k = 0; k < ramp.escape_index; ++k) {
             const std::size_t i = ramp.order[k];
             if (std::fabs(s.stage_velocity_um_s[i]) > limit) continue;
-            v.push_back(std::fabs(s.stage_velocity_um_s[i]));
+            // Signed: the offset follows the velocity's sign, so ramps that move the stage
+            // back and forth (piezo travel is short) regress on one line.
+            v.push_back(s.stage_velocity_um_s[i]);
             ox.push_back(s.offset_x_um[i]);
             oy.push_back(s.offset_y_um[i]);
         }
