@@ -41,6 +41,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)  # the library's geometry, and the s
 # OpenCV: vision inside the library, cameras in the drivers, PNGs and videos in the tools.
 # Debian's -dev packages of single modules ship no CMake package: find them directly.
 find_path(OTF_OPENCV_INCLUDE opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # JSON in the tools and the sim: camera's scenes
 foreach(module core imgproc imgcodecs videoio highgui)
   string(TOUPPER ${module} name)
   find_library(OTF_OPENCV_${name} opencv_${module} REQUIRED)

@@ -20,6 +20,7 @@ add_library(otforce_drivers SHARED
   src/camera/camera.cpp
   src/camera/file_camera.cpp
   src/camera/opencv_camera.cpp
+  src/camera/sim_camera.cpp
   src/capi/device.cpp
   src/capi/stage.cpp
   src/capi/haptic.cpp
@@ -36,7 +37,7 @@ target_compile_definitions(otforce_drivers PRIVATE OTF_BUILDING)
 find_package(Threads REQUIRED)
 # otforce is PUBLIC: the headers include otforce/common.h and otf_strerror names the codes.
 target_link_libraries(otforce_drivers PUBLIC otforce::otforce
-                      PRIVATE PkgConfig::SERIALPORT ${OTF_OPENCV_LIBRARIES} Threads::Threads
+                      PRIVATE PkgConfig::SERIALPORT ${OTF_OPENCV_LIBRARIES} nlohmann_json::nlohmann_json Threads::Threads
                               ${CMAKE_DL_LIBS})
 
 set(OTF_DRIVERS_VERSION_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/otforce_drivers.map)

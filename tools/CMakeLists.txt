@@ -50,7 +50,6 @@ add_dependencies(otf-bench-drivers otf-emu)
 
 # otf-vision reads and writes images with OpenCV's imgcodecs (and videos with videoio) and
 # JSON with nlohmann-json; the library's vision API does the rest.
-find_package(nlohmann_json 3 REQUIRED)
 add_executable(otf-vision otf-vision/main.cpp)
 target_include_directories(otf-vision SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
 target_link_libraries(otf-vision PRIVATE otf_cli nlohmann_json::nlohmann_json

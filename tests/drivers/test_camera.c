@@ -24,6 +24,16 @@ static void write_pgm(const char *name, int base, int width) {
     fclose(f);
 }
 
+static void write_text(const char *name, const char *text) {
+    char path[128];
+    FILE *f;
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    f = fopen(path, "w");
+    ck_assert_ptr_nonnull(f);
+    fputs(text, f);
+    fclose(f);
+}
+
 static void setup(void) {
     snprintf(dir, sizeof dir, "/tmp/otf-camera-XXXXXX");
     ck_assert_ptr_nonnull(mkdtemp(dir));
@@ -142,13 +152,58 @@ START_TEST(a_size_change_faults_the_camera) {
 }
 END_TEST
 
+/* sim: renders a scene file with the vision renderer: the spheres are where the scene
+ * puts them, and every frame has new noise. */
+START_TEST(sim_renders_a_scene) {
+    otf_camera *camera = NULL;
+    otf_vision *vision = NULL;
+    static uint8_t first[96 * 80], second[96 * 80];
+    int32_t width = 0, height = 0;
+    size_t count = 0, same = 0, i;
+    otf_sphere found[4];
+    double t0 = -1, t1 = -1;
+    write_text("scene.json", "{\"width\": 96, \"height\": 80, \"spheres\": ["
+                             "{\"x_px\": 30.25, \"y_px\": 40.5, \"r_px\": 9, \"kind\": \"anchor\"},"
+                             "{\"x_px\": 70.0, \"y_px\": 35.75, \"r_px\": 8.5}]}");
+    camera = open_ok("sim://%s/scene.json?snr=40&fps=50&seed=7");
+    OTF_ASSERT_OK(otf_camera_frame_size(&width, &height, camera));
+    ck_assert_int_eq(width, 96);
+    ck_assert_int_eq(height, 80);
+    OTF_ASSERT_OK(otf_camera_grab(first, sizeof first, &t0, camera));
+    OTF_ASSERT_OK(otf_camera_grab(second, sizeof second, &t1, camera));
+    ck_assert_double_eq_tol(t1 - t0, 0.02, 1e-12);
+    for (i = 0; i < sizeof first; ++i) same += first[i] == second[i];
+    ck_assert_msg(same < sizeof first, "two frames with identical noise");
+    OTF_ASSERT_OK(otf_vision_new(&vision, NULL));
+    OTF_ASSERT_OK(otf_vision_detect(&count, vision, first, 96, 80, 96, OTF_PIXEL_GRAY8));
+    ck_assert_uint_eq(count, 2);
+    for (i = 0; i < 2; ++i) found[i].struct_size = sizeof found[i];
+    OTF_ASSERT_OK(otf_vision_spheres(found, 2, vision, sizeof found[0]));
+    for (i = 0; i < 2; ++i) {
+        const int left = found[i].x_px < 50;
+        ck_assert_double_eq_tol(found[i].x_px, left ? 30.25 : 70.0, 0.15);
+        ck_assert_double_eq_tol(found[i].y_px, left ? 40.5 : 35.75, 0.15);
+    }
+    otf_vision_free(vision);
+    otf_camera_free(camera);
+}
+END_TEST
+
 START_TEST(bad_input_is_refused) {
     otf_camera *camera = NULL;
     uint8_t pixels[12];
     char uri[256];
     OTF_ASSERT_FAILS(otf_camera_open(&camera, "webcam:0", NULL), OTF_E_INVALID_ARG,
                      "unknown camera scheme 'webcam:'");
-    OTF_ASSERT_FAILS(otf_camera_open(&camera, "sim:", NULL), OTF_E_INVALID_ARG, "vision renderer");
+    OTF_ASSERT_FAILS(otf_camera_open(&camera, "sim:", NULL), OTF_E_INVALID_ARG, "absolute");
+    OTF_ASSERT_FAILS(otf_camera_open(&camera, "sim:///nonexistent/scene.json", NULL), OTF_E_IO,
+                     "cannot open the scene");
+    write_text("bad.json", "{\"width\": 10}");
+    snprintf(uri, sizeof uri, "sim://%s/bad.json", dir);
+    OTF_ASSERT_FAILS(otf_camera_open(&camera, uri, NULL), OTF_E_INVALID_ARG, "not a scene");
+    write_text("huge.json", "{\"width\": 100000, \"height\": 10, \"spheres\": []}");
+    snprintf(uri, sizeof uri, "sim://%s/huge.json", dir);
+    OTF_ASSERT_FAILS(otf_camera_open(&camera, uri, NULL), OTF_E_INVALID_ARG, "1 to 8192");
     OTF_ASSERT_FAILS(otf_camera_open(&camera, "file:///nonexistent/*.png", NULL), OTF_E_IO,
                      "no file matches");
     OTF_ASSERT_FAILS(otf_camera_open(&camera, "file:relative.png", NULL), OTF_E_INVALID_ARG,
@@ -180,6 +235,7 @@ int main(void) {
     tcase_add_test(tc, opencv_reads_an_image_sequence);
     tcase_add_test(tc, file_loops_and_converts);
     tcase_add_test(tc, a_size_change_faults_the_camera);
+    tcase_add_test(tc, sim_renders_a_scene);
     tcase_add_test(tc, bad_input_is_refused);
     suite_add_tcase(suite, tc);
     return otf_test_run(suite);

@@ -17,7 +17,11 @@
  *                                    A live camera's frame time
  *                                    is the time it arrived; a recording's is its index
  *                                    over its frame rate.
- *            sim: (frames rendered by the vision renderer) is not in this build yet.
+ *            sim:///path/scene.json?snr=S&fps=F&seed=N   frames of a scene file (the format
+ *                                    otf-vision render reads: width, height, spheres of
+ *                                    x_px, y_px, r_px, kind) rendered by the vision
+ *                                    library's synthetic camera, with new noise in every
+ *                                    frame; frame times are the index over fps (default 30).
  * Time       A grab waits at most timeout_s for its frame (a camera that stops delivering
  *            is a timeout and faults the handle, as in otforce/device.h).
  * End        A recorded source with no more frames returns OTF_E_END_OF_STREAM; that is

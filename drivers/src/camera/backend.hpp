@@ -24,6 +24,7 @@ public:
 
 std::unique_ptr<CameraBackend> open_file_camera(const Uri& uri);
 std::unique_ptr<CameraBackend> open_opencv_camera(const Uri& uri, double timeout_s);
+std::unique_ptr<CameraBackend> open_sim_camera(const Uri& uri);
 
 // Any image OpenCV reads as 8-bit grey (colour by OpenCV's BGR weights, 16 bits scaled).
 cv::Mat to_grey(const cv::Mat& image, const std::string& where);

@@ -12,12 +12,9 @@ namespace {
 std::unique_ptr<CameraBackend> open_backend(const Uri& uri, double timeout_s) {
     if (uri.scheme() == "file") return open_file_camera(uri);
     if (uri.scheme() == "opencv") return open_opencv_camera(uri, timeout_s);
-    if (uri.scheme() == "sim")
-        throw Error(OTF_E_INVALID_ARG, "device URI '" + uri.text() +
-                                           "': the sim: camera needs the vision renderer, which "
-                                           "this build does not have yet");
+    if (uri.scheme() == "sim") return open_sim_camera(uri);
     throw Error(OTF_E_INVALID_ARG, "device URI '" + uri.text() + "': unknown camera scheme '" +
-                                       uri.scheme() + ":' (known: file:, opencv:)");
+                                       uri.scheme() + ":' (known: file:, opencv:, sim:)");
 }
 
 }  // namespace
