@@ -473,3 +473,12 @@ otf_tool_test(calibrate_run_real_rig 2 "drives the simulated rig"
 otf_tool_test(calibrate_run_bad_ramps 2 "--ramps takes a whole number"
               ${CALIBRATE} run --radius-um 1.75 --temperature-c 20 --height-um 1.925 --ramps 0)
 otf_tool_test(calibrate_run_needs_radius 2 "run needs --radius-um" ${CALIBRATE} run --temperature-c 20)
+
+# Every bad input of tests/data/bad/cases.tsv gets its exit code and message, and nothing
+# on stdout.
+add_test(NAME tools.bad_inputs
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/bad_inputs.sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/expect.sh
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/bad ${CMAKE_CURRENT_BINARY_DIR}/bad-inputs
+                 $<TARGET_FILE:otf-learn> $<TARGET_FILE:otf-calibrate> $<TARGET_FILE:otf-teleop>
+                 $<TARGET_FILE:otf-vision> $<TARGET_FILE:otf-stage>)
+set_tests_properties(tools.bad_inputs PROPERTIES LABELS tools TIMEOUT 300)
