@@ -59,9 +59,13 @@ install(TARGETS otf-vision RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # otf-teleop, the main job: the loops over the devices, vision, and the bird's-eye view.
 find_package(Threads REQUIRED)
+# The task reader is a library of its own, so that the fuzz target can link it.
+add_library(otf_teleop_task STATIC otf-teleop/task.cpp)
+target_include_directories(otf_teleop_task PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(otf_teleop_task PUBLIC otf_cli Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 add_executable(otf-teleop otf-teleop/main.cpp otf-teleop/view.cpp)
 target_include_directories(otf-teleop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(otf-teleop SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
-target_link_libraries(otf-teleop PRIVATE otf_cli otf_sim otforce::otforce_drivers nlohmann_json::nlohmann_json Threads::Threads
+target_link_libraries(otf-teleop PRIVATE otf_cli otf_teleop_task otf_sim otforce::otforce_drivers nlohmann_json::nlohmann_json Threads::Threads
   ${OTF_OPENCV_HIGHGUI} ${OTF_OPENCV_VIDEOIO} ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_CORE})
 install(TARGETS otf-teleop RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

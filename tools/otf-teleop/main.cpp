@@ -27,9 +27,8 @@
 #include <thread>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "cli/cli.hpp"
+#include "otf-teleop/task.hpp"
 #include "otf-teleop/view.hpp"
 #include "otforce/drivers.h"
 #include "otforce/otforce.h"
@@ -40,6 +39,8 @@ namespace {
 
 using otf::cli::check;
 using Eigen::Vector3d;
+using otf::teleop::Task;
+using otf::teleop::read_task;
 
 constexpr double period_s = 0.001;   // the 1 kHz haptic loop
 constexpr double pixel_size_um = 0.2;  // SPEC section 2
@@ -244,72 +245,6 @@ void write_log(const std::string& path, const std::vector<LogRow>& rows) {
     if (std::fclose(f) != 0) throw std::runtime_error(path + ": cannot write the trial log");
 }
 
-// --- the task ------------------------------------------------------------------------
-
-struct Task {
-    std::int32_t trapped_id = 0, anchor_id = 0;
-    std::vector<double> angles_deg;
-    std::size_t site = 0;
-    bool has_goal = false;
-    Vector3d goal_um = Vector3d::Zero();
-};
-
-std::string read_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw otf::cli::InputError(path + ": cannot open");
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
-
-Task task_from_json(const std::string& path) {
-    nlohmann::json root;
-    try {
-        root = nlohmann::json::parse(read_file(path));
-    } catch (const nlohmann::json::exception& e) {
-        throw otf::cli::InputError(path + ": not JSON: " + e.what());
-    }
-    if (!root.is_object()) throw otf::cli::InputError(path + ": not a JSON object");
-    auto whole = [&](const char* key, bool required) -> std::int32_t {
-        if (!root.contains(key)) {
-            if (required) throw otf::cli::InputError(path + ": missing \"" + key + "\"");
-            return 0;
-        }
-        const nlohmann::json& v = root[key];
-        if (!v.is_number() || v.get<double>() != std::floor(v.get<double>()) || std::fabs(v.get<double>()) > 1e9)
-            throw otf::cli::InputError(path + ": \"" + key + "\" must be a whole number");
-        return static_cast<std::int32_t>(v.get<double>());
-    };
-    auto numbers = [&](const char* key) {
-        std::vector<double> out;
-        if (!root.contains(key)) return out;
-        if (!root[key].is_array()) throw otf::cli::InputError(path + ": \"" + key + "\" must be an array of numbers");
-        for (const nlohmann::json& e : root[key]) {
-            if (!e.is_number() || !std::isfinite(e.get<double>()))
-                throw otf::cli::InputError(path + ": \"" + key + "\" must hold finite numbers");
-            out.push_back(e.get<double>());
-        }
-        return out;
-    };
-    Task task;
-    task.trapped_id = whole("trapped_id", true);
-    const std::vector<double> goal = numbers("goal_um");
-    if (!goal.empty()) {
-        if (goal.size() != 3) throw otf::cli::InputError(path + ": \"goal_um\" must hold 3 numbers");
-        task.has_goal = true;
-        task.goal_um = Vector3d(goal[0], goal[1], goal[2]);
-        return task;
-    }
-    task.anchor_id = whole("anchor_id", true);
-    task.angles_deg = numbers("angles_deg");
-    if (task.angles_deg.empty()) throw otf::cli::InputError(path + ": \"angles_deg\" needs at least one angle");
-    const std::int32_t site = whole("site", false);
-    if (site < 0 || static_cast<std::size_t>(site) >= task.angles_deg.size())
-        throw otf::cli::InputError(path + ": \"site\" must index \"angles_deg\"");
-    task.site = static_cast<std::size_t>(site);
-    return task;
-}
-
 // --- the session ---------------------------------------------------------------------
 
 struct SceneSphere {
@@ -453,7 +388,7 @@ int main(int argc, char** argv) {
 
         Session s;
         const std::optional<Task> given_task =
-            args.has("task") ? std::optional<Task>(task_from_json(args.text("task", ""))) : std::nullopt;
+            args.has("task") ? std::optional<Task>(read_task(args.text("task", ""))) : std::nullopt;
         const std::string stage_uri = args.text("stage", "sim:");
         const bool simulated = stage_uri.rfind("sim:", 0) == 0;
         if (simulated) s.world = std::make_unique<otf::sim::World>(default_specimen(), s.beam_camera_um, seed);
