@@ -194,6 +194,8 @@ if(OTF_FUZZ)
   target_link_libraries(fuzz_csv PRIVATE otf_cli)
   otf_fuzz_target(fuzz_device_uri fuzz/fuzz_device_uri.cpp)
   target_link_libraries(fuzz_device_uri PRIVATE otforce::otforce_drivers)
+  otf_fuzz_target(fuzz_camera_files fuzz/fuzz_camera_files.cpp)
+  target_link_libraries(fuzz_camera_files PRIVATE otforce::otforce_drivers)
   otf_fuzz_target(fuzz_task_json fuzz/fuzz_task_json.cpp)
   target_link_libraries(fuzz_task_json PRIVATE otf_teleop_task)
   # The serial readers are internal to the drivers: the target compiles them itself.
