@@ -241,7 +241,7 @@ START_TEST(fixture_properties) {
     int k;
     for (k = 0; k < 20000; ++k) {
         const double anchor[3] = {10, 0, OTF_TEST_R_ANCHOR};
-        double p[3], f[3], off[3], along, dist;
+        double p[3], f[3], off[3], dist;
         uint32_t flags;
         int i;
         random_point_near(&rng, anchor, 1.3 * activation, p);
@@ -249,7 +249,6 @@ START_TEST(fixture_properties) {
         fixture_at(g, p, f, &flags);
         for (i = 0; i < 3; ++i) off[i] = p[i] - anchor[i];
         dist = otf_test_norm(off);
-        along = off[0];
         off[0] = 0; /* the offset from the line (direction +x) */
         ck_assert_msg(fabs(f[0]) < 1e-15, "fixture force along the line: %g", f[0]);
         if (dist >= activation) {
@@ -262,7 +261,6 @@ START_TEST(fixture_properties) {
             /* the fade-in band: same direction, no more than the full spring */
             for (i = 1; i < 3; ++i) ck_assert(f[i] * off[i] <= 0 && fabs(f[i]) <= 0.2 * fabs(off[i]) * MM_PER_UM + 1e-15);
         }
-        (void)along;
     }
     otf_guidance_free(g);
     otf_scene_free(scene);

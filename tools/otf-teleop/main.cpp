@@ -17,12 +17,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -632,8 +630,7 @@ int main(int argc, char** argv) {
                 Vector3d bead(o.trapped_um[0], o.trapped_um[1], o.trapped_um[2]);
                 if (s.world) {
                     const otf::sim::WorldEvent happened = s.world->step(stage_now(s), dt);
-                    for (const otf::sim::WorldSphere& w : s.world->spheres())
-                        if (w.id == world_bead) bead = w.position_um;
+                    if (world_bead != 0) bead = s.world->position_um(world_bead);
                     if (happened == otf::sim::WorldEvent::bound) event = "bound", outcome = "bound", s.drop = true;
                     if (happened == otf::sim::WorldEvent::escaped) event = "escaped", outcome = "escaped", s.drop = true;
                 }

@@ -210,7 +210,7 @@ std::vector<ExperimentTwoSphere> run_experiment_two(Condition condition, std::ui
             sphere.escaped = event == WorldEvent::escaped;
             sphere.bound = event == WorldEvent::bound;
             if (sphere.bound) {
-                const Eigen::Vector3d bound = world.spheres()[0].position_um - anchor;
+                const Eigen::Vector3d bound = world.position_um(1) - anchor;
                 sphere.angle_deviation_deg = std::fabs(std::atan2(direction.x() * bound.y() - direction.y() * bound.x(),
                                                                   direction.x() * bound.x() + direction.y() * bound.y())) *
                                              180 / pi;

@@ -19,7 +19,9 @@ World::World(std::vector<WorldSphere> spheres, const Eigen::Vector3d& beam_camer
       beam_camera_um_(beam_camera_um),
       temperature_c_(temperature_c),
       bind_contact_s_(bind_contact_s),
-      rng_(seed) {}
+      rng_(seed) {
+    check(otf_physics_water_viscosity(&viscosity_pa_s_, temperature_c_));
+}
 
 World::~World() { otf_trap_free(trap_); }
 
@@ -72,19 +74,24 @@ Eigen::Vector3d World::stage_um() const {
     return last_stage_um_;
 }
 
+Eigen::Vector3d World::position_um(std::int32_t id) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const WorldSphere& s : spheres_)
+        if (s.id == id) return s.position_um;
+    throw std::invalid_argument("the specimen has no sphere " + std::to_string(id));
+}
+
 std::vector<WorldSphere> World::spheres() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return spheres_;
 }
 
 void World::diffuse(double dt_s) {
-    double viscosity = 0;
-    check(otf_physics_water_viscosity(&viscosity, temperature_c_));
     for (WorldSphere& s : spheres_) {
         if (s.anchor || s.bound || s.id == trapped_) continue;
         // Stokes-Einstein: D = k_B T / gamma, gamma with Faxen's factor at the sphere's height.
         double gamma = 0, faxen = 1;
-        check(otf_physics_stokes_drag(&gamma, s.radius_um, viscosity));
+        check(otf_physics_stokes_drag(&gamma, s.radius_um, viscosity_pa_s_));
         if (s.position_um.z() > s.radius_um * 1.0001)
             check(otf_physics_wall_factor(&faxen, OTF_WALL_PARALLEL, s.radius_um, s.position_um.z()));
         const double diffusion = boltzmann_pN_um_per_K * (temperature_c_ + 273.15) / (gamma * faxen);

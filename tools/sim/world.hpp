@@ -53,6 +53,8 @@ public:
     std::int32_t trapped_id() const;
     Eigen::Vector3d stage_um() const;  // where the last step had the stage
     std::vector<WorldSphere> spheres() const;  // a consistent copy, for the camera thread
+    // One sphere's centre, without copying the others (the haptic thread's per-tick read).
+    Eigen::Vector3d position_um(std::int32_t id) const;
     Eigen::Vector3d beam_camera_um() const { return beam_camera_um_; }
 
     // The camera's frame (16-bit) with the stage at stage_um: pixel_size_um per pixel. The
@@ -69,6 +71,7 @@ private:
     std::vector<WorldSphere> spheres_;
     Eigen::Vector3d beam_camera_um_;
     double temperature_c_, bind_contact_s_;
+    double viscosity_pa_s_ = 0;  // water at temperature_c_ (Huber et al. 2009)
     std::int32_t trapped_ = 0;
     otf_trap* trap_ = nullptr;
     Eigen::Vector3d offset_um_ = Eigen::Vector3d::Zero();

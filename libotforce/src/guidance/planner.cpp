@@ -73,9 +73,10 @@ public:
             const Eigen::Vector3d force = guidance_.field_of(scene_, p).force_N;
             const double f = force.norm();
             Eigen::Vector3d q;
-            if (f > 0 && slide(p, step * force / f, &q) && potential_at(q) < potential) {
+            double next_potential = 0;
+            if (f > 0 && slide(p, step * force / f, &q) && (next_potential = potential_at(q)) < potential) {
                 p = q;
-                potential = potential_at(p);
+                potential = next_potential;
                 step = std::min(1.5 * step, options_.max_step_um);
                 if ((p - plan.vertices_um.back()).norm() >= options_.vertex_spacing_um)
                     plan.vertices_um.push_back(p);
