@@ -389,10 +389,11 @@ int render_command(const std::vector<std::string>& words) {
     otf_render_options o;
     check(otf_render_options_init(&o, sizeof o));
     std::vector<otf_sphere> spheres;
-    int width = 0, height = 0;
+    double width_px = 0, height_px = 0;
     try {
-        width = scene.at("width").get<int>();
-        height = scene.at("height").get<int>();
+        // As doubles first: a size beyond int's range must be refused, not converted (UB).
+        width_px = scene.at("width").get<double>();
+        height_px = scene.at("height").get<double>();
         o.psf_sigma_px = scene.value("psf_sigma_px", o.psf_sigma_px);
         o.background_e = scene.value("background_e", o.background_e);
         o.read_noise_e = scene.value("read_noise_e", o.read_noise_e);
@@ -415,9 +416,11 @@ int render_command(const std::vector<std::string>& words) {
         throw UsageError("--seed takes a whole number from 0 to 2^53");
     o.seed = static_cast<uint64_t>(seed);
     o.pixel_format = args.flag("8bit") ? OTF_PIXEL_GRAY8 : OTF_PIXEL_GRAY16;
-    if (width < 1 || height < 1 || width > 65536 || height > 65536)
-        throw InputError("the scene is " + std::to_string(width) + " x " + std::to_string(height) +
-                         " px; each side must be 1 to 65536");
+    if (!(width_px >= 1 && height_px >= 1 && width_px <= 65536 && height_px <= 65536) ||
+        width_px != std::floor(width_px) || height_px != std::floor(height_px))
+        throw InputError("the scene is " + otf::cli::format_value("%g", width_px) + " x " +
+                         otf::cli::format_value("%g", height_px) + " px; each side must be 1 to 65536");
+    const int width = static_cast<int>(width_px), height = static_cast<int>(height_px);
     cv::Mat frame(height, width, args.flag("8bit") ? CV_8UC1 : CV_16UC1);
     check(otf_vision_render(frame.data, frame.total() * frame.elemSize(), width, height, frame.step,
                             &o, spheres.data(), spheres.size(), sizeof(otf_sphere)));

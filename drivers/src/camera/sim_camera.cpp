@@ -1,5 +1,6 @@
 // The sim: camera: frames of a scene file rendered by the vision library's synthetic
 // camera (otforce/vision.h), with new shot and read noise in every frame.
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -51,12 +52,13 @@ std::unique_ptr<CameraBackend> open_sim_camera(const Uri& uri) {
     otf_render_options_init(&o, sizeof o);
     o.pixel_format = OTF_PIXEL_GRAY8;
     std::vector<otf_sphere> spheres;
-    int width = 0, height = 0;
+    double width_px = 0, height_px = 0;
     try {
         nlohmann::json scene;
         in >> scene;
-        width = scene.at("width").get<int>();
-        height = scene.at("height").get<int>();
+        // As doubles first: a size beyond int's range must be refused, not converted (UB).
+        width_px = scene.at("width").get<double>();
+        height_px = scene.at("height").get<double>();
         o.psf_sigma_px = scene.value("psf_sigma_px", o.psf_sigma_px);
         o.background_e = scene.value("background_e", o.background_e);
         o.read_noise_e = scene.value("read_noise_e", o.read_noise_e);
@@ -74,9 +76,11 @@ std::unique_ptr<CameraBackend> open_sim_camera(const Uri& uri) {
     } catch (const nlohmann::json::exception& e) {
         throw Error(OTF_E_INVALID_ARG, "sim: '" + path + "' is not a scene: " + e.what());
     }
-    if (width < 1 || height < 1 || width > 8192 || height > 8192)
-        throw Error(OTF_E_INVALID_ARG, "sim: the scene is " + std::to_string(width) + " x " + std::to_string(height) +
-                                           " px; each side must be 1 to 8192");
+    if (!(width_px >= 1 && height_px >= 1 && width_px <= 8192 && height_px <= 8192) ||
+        width_px != std::floor(width_px) || height_px != std::floor(height_px))
+        throw Error(OTF_E_INVALID_ARG, "sim: the scene is " + std::to_string(width_px) + " x " +
+                                           std::to_string(height_px) + " px; each side must be a whole number from 1 to 8192");
+    const int width = static_cast<int>(width_px), height = static_cast<int>(height_px);
     o.snr = uri.number("snr", o.snr);
     const double fps = uri.number("fps", 30.0), seed = uri.number("seed", 1.0);
     if (!(fps > 0)) throw Error(OTF_E_INVALID_ARG, "device URI '" + uri.text() + "': fps must be positive");
