@@ -4,7 +4,9 @@ pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 # OpenCV (found at the top level) for the file: and opencv: cameras.
 set(OTF_OPENCV_LIBRARIES ${OTF_OPENCV_CORE} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_VIDEOIO})
 
-add_library(otforce_drivers SHARED
+# The drivers' objects once, for the shared library and for the fuzz targets that reach
+# the internal protocol parsers (tests/CMakeLists.txt).
+add_library(otforce_drivers_objects OBJECT
   ${PROJECT_SOURCE_DIR}/libotforce/src/core/error.cpp
   src/uri/uri.cpp
   src/serial/ascii.cpp
@@ -25,20 +27,27 @@ add_library(otforce_drivers SHARED
   src/capi/stage.cpp
   src/capi/haptic.cpp
   src/capi/camera.cpp)
-add_library(otforce::otforce_drivers ALIAS otforce_drivers)
-
-target_include_directories(otforce_drivers
-  PUBLIC
-    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE src ${PROJECT_SOURCE_DIR}/libotforce/src)
-target_include_directories(otforce_drivers SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
-target_compile_definitions(otforce_drivers PRIVATE OTF_BUILDING)
+set_target_properties(otforce_drivers_objects PROPERTIES
+  POSITION_INDEPENDENT_CODE ON
+  C_VISIBILITY_PRESET hidden
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(otforce_drivers_objects
+  PUBLIC include src ${PROJECT_SOURCE_DIR}/libotforce/src)
+target_include_directories(otforce_drivers_objects SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
+target_compile_definitions(otforce_drivers_objects PRIVATE OTF_BUILDING)
 find_package(Threads REQUIRED)
+set(OTF_DRIVERS_DEPENDENCIES PkgConfig::SERIALPORT ${OTF_OPENCV_LIBRARIES}
+    nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
+target_link_libraries(otforce_drivers_objects PUBLIC otforce::otforce ${OTF_DRIVERS_DEPENDENCIES})
+
+add_library(otforce_drivers SHARED $<TARGET_OBJECTS:otforce_drivers_objects>)
+add_library(otforce::otforce_drivers ALIAS otforce_drivers)
+target_include_directories(otforce_drivers PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # otforce is PUBLIC: the headers include otforce/common.h and otf_strerror names the codes.
-target_link_libraries(otforce_drivers PUBLIC otforce::otforce
-                      PRIVATE PkgConfig::SERIALPORT ${OTF_OPENCV_LIBRARIES} nlohmann_json::nlohmann_json Threads::Threads
-                              ${CMAKE_DL_LIBS})
+target_link_libraries(otforce_drivers PUBLIC otforce::otforce PRIVATE ${OTF_DRIVERS_DEPENDENCIES})
 
 set(OTF_DRIVERS_VERSION_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/otforce_drivers.map)
 target_link_options(otforce_drivers PRIVATE
@@ -50,9 +59,6 @@ endif()
 set_target_properties(otforce_drivers PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}
-  C_VISIBILITY_PRESET hidden
-  CXX_VISIBILITY_PRESET hidden
-  VISIBILITY_INLINES_HIDDEN ON
   LINK_DEPENDS ${OTF_DRIVERS_VERSION_SCRIPT})
 
 install(TARGETS otforce_drivers EXPORT otforceTargets

@@ -198,12 +198,11 @@ if(OTF_FUZZ)
   target_link_libraries(fuzz_camera_files PRIVATE otforce::otforce_drivers)
   otf_fuzz_target(fuzz_task_json fuzz/fuzz_task_json.cpp)
   target_link_libraries(fuzz_task_json PRIVATE otf_teleop_task)
-  # The serial readers are internal to the drivers: the target compiles them itself.
+  # The serial readers and backends are internal to the drivers: these link their objects.
   otf_fuzz_target(fuzz_serial_ascii fuzz/fuzz_serial_ascii.cpp)
-  target_sources(fuzz_serial_ascii PRIVATE ${PROJECT_SOURCE_DIR}/drivers/src/serial/ascii.cpp
-                 ${PROJECT_SOURCE_DIR}/libotforce/src/core/error.cpp)
-  target_include_directories(fuzz_serial_ascii PRIVATE ${PROJECT_SOURCE_DIR}/drivers/src
-                             ${PROJECT_SOURCE_DIR}/libotforce/src)
+  target_link_libraries(fuzz_serial_ascii PRIVATE otforce_drivers_objects)
+  otf_fuzz_target(fuzz_serial_replies fuzz/fuzz_serial_replies.cpp)
+  target_link_libraries(fuzz_serial_replies PRIVATE otforce_drivers_objects)
 endif()
 # The data commands on the example files in tests/data (known truth, tests/data/README.md).
 set(DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)

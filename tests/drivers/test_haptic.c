@@ -137,6 +137,7 @@ typedef struct fake_hd {
     void (*force)(double *);
     void (*inject_error)(unsigned int);
     void (*stall)(int);
+    void (*garble_position)(int);
 } fake_hd;
 
 static fake_hd fake_hd_open(void) {
@@ -146,7 +147,8 @@ static fake_hd fake_hd_open(void) {
     *(void **)&hd.force = dlsym(hd.library, "fake_hd_force");
     *(void **)&hd.inject_error = dlsym(hd.library, "fake_hd_inject_error");
     *(void **)&hd.stall = dlsym(hd.library, "fake_hd_stall");
-    ck_assert(hd.force && hd.inject_error && hd.stall);
+    *(void **)&hd.garble_position = dlsym(hd.library, "fake_hd_garble_position");
+    ck_assert(hd.force && hd.inject_error && hd.stall && hd.garble_position);
     return hd;
 }
 
@@ -198,7 +200,7 @@ START_TEST(openhaptics_faults_zero_the_force) {
     double p[3], v[3];
     const double force[3] = {1, 1, 1}, zero[3] = {0, 0, 0};
     int32_t buttons, fault;
-    int i;
+    int i, status;
     /* An HD error in the servo loop. */
     OTF_ASSERT_OK(otf_haptic_set_force(NULL, 0, h, force));
     force_becomes(hd.force, force);
@@ -221,6 +223,19 @@ START_TEST(openhaptics_faults_zero_the_force) {
     OTF_ASSERT_FAILS(otf_haptic_read(p, v, 1, &buttons, h), OTF_E_STALLED, "servo loop");
     hd.stall(0);
     force_becomes(hd.force, zero);
+    otf_haptic_free(h);
+    /* A reading that is not a number never reaches the caller as a position. */
+    h = open_openhaptics("");
+    OTF_ASSERT_OK(otf_haptic_set_force(NULL, 0, h, force));
+    force_becomes(hd.force, force);
+    hd.garble_position(1);
+    for (i = 0; i < 200 && (status = otf_haptic_read(p, v, 1, &buttons, h)) == OTF_OK; ++i)
+        sleep_s(0.01);
+    ck_assert_int_eq(status, OTF_E_PROTOCOL);
+    ck_assert_ptr_nonnull(strstr(otf_drivers_last_error(), "not a finite number"));
+    hd.garble_position(0);
+    force_becomes(hd.force, zero);
+    OTF_ASSERT_FAILS(otf_haptic_read(p, v, 1, &buttons, h), OTF_E_FAULTED, "force is zero");
     otf_haptic_free(h);
     dlclose(hd.library);
 }

@@ -47,6 +47,9 @@ START_TEST(unknown_schemes_and_malformed_uris_are_refused) {
     OTF_ASSERT_FAILS(otf_stage_open(&stage, "sim:?tau_s=1&", NULL), OTF_E_INVALID_ARG, "ends in '&'");
     OTF_ASSERT_FAILS(otf_stage_open(&stage, "sim:?travel=3", NULL), OTF_E_INVALID_ARG,
                      "unknown key 'travel'");
+    /* A travel no positioner has is refused rather than clamped to. */
+    OTF_ASSERT_FAILS(otf_stage_open(&stage, "sim:?travel_um=2e6", NULL), OTF_E_DEVICE,
+                     "expected an interval within +-1 m");
     OTF_ASSERT_FAILS(otf_stage_open(&stage, "sim:?travel_um=abc", NULL), OTF_E_INVALID_ARG,
                      "finite number");
     OTF_ASSERT_FAILS(otf_stage_open(&stage, "sim:?travel_um=nan", NULL), OTF_E_INVALID_ARG,

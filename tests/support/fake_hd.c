@@ -1,7 +1,7 @@
 /* A stand-in for OpenHaptics' libHD.so, built by the tests: the HD calls the openhaptics:
  * backend uses, a 1 kHz "servo" thread that runs the scheduled callbacks, a stylus that
  * moves on a known path, and controls (fake_hd_*) that a test reaches with dlsym to read
- * the force sent and to inject an HD error or a stalled servo loop. Types and values as in
+ * the force sent and to inject an HD error, a stalled servo loop or a NaN reading. Types and values as in
  * the public HDDefines.h. */
 #include <math.h>
 #include <pthread.h>
@@ -24,7 +24,7 @@ typedef HDCallbackCode (*HDSchedulerCallback)(void *);
 
 static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
 static pthread_t servo_thread;
-static int running, stalled, in_frame, force_enabled;
+static int running, stalled, in_frame, force_enabled, garbled;
 static unsigned int pending_error, last_error;
 static HDSchedulerCallback callback;
 static void *callback_data;
@@ -145,7 +145,12 @@ void hdGetDoublev(HDenum what, double *out) {
         case 0x2603: out[0] = 3.3; return;    /* HD_NOMINAL_MAX_FORCE, N */
         case 0x2609: out[0] = 0.005; return;  /* HD_NOMINAL_MAX_DAMPING, N s/mm */
         case 0x2602: out[0] = 0.7; return;    /* HD_NOMINAL_MAX_STIFFNESS, N/mm */
-        case 0x2050: stylus(out, velocity); return;
+        case 0x2050:
+            stylus(out, velocity);
+            pthread_mutex_lock(&lock);
+            if (garbled) out[0] = NAN;
+            pthread_mutex_unlock(&lock);
+            return;
         case 0x2051: stylus(position, out); return;
     }
 }
@@ -175,5 +180,10 @@ void fake_hd_inject_error(unsigned int code) {
 void fake_hd_stall(int on) {
     pthread_mutex_lock(&lock);
     stalled = on;
+    pthread_mutex_unlock(&lock);
+}
+void fake_hd_garble_position(int on) {
+    pthread_mutex_lock(&lock);
+    garbled = on;
     pthread_mutex_unlock(&lock);
 }

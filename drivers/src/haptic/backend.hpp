@@ -33,6 +33,10 @@ std::unique_ptr<HapticBackend> open_sim_haptic(const Uri& uri);
 std::unique_ptr<HapticBackend> open_openhaptics(const Uri& uri, double timeout_s);
 std::unique_ptr<HapticBackend> open_haply2diy(const Uri& uri, double timeout_s);
 
+// The Haply protocol over any byte link, as for the stages (stage/backend.hpp).
+std::unique_ptr<HapticBackend> haply2diy_over(std::unique_ptr<ByteLink> link, int device_id,
+                                              HapticLimits limits, double timeout_s);
+
 // The limits a URI gives with max_force_N, damping_N_s_per_mm and stiffness_N_per_mm.
 HapticLimits limits_from_uri(const Uri& uri, const HapticLimits& defaults);
 

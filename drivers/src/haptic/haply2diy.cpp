@@ -5,6 +5,7 @@
 // torques and is answered with [device ID][encoder angle in degrees, float32...].
 // The mechanism is hAPI's pantograph (hardware version 3: links l = 70 mm, L = 90 mm,
 // motors d = 0 mm apart); the device is planar, so z is 0.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -62,9 +63,8 @@ float get_float(const std::string& bytes, std::size_t at) {
 
 class Haply2Diy : public HapticBackend {
 public:
-    Haply2Diy(const std::string& path, int baud, int device_id, HapticLimits limits,
-              double timeout_s)
-        : link_(path, baud), id_(static_cast<std::uint8_t>(device_id)), limits_(limits),
+    Haply2Diy(std::unique_ptr<ByteLink> link, int device_id, HapticLimits limits, double timeout_s)
+        : link_(std::move(link)), id_(static_cast<std::uint8_t>(device_id)), limits_(limits),
           timeout_s_(timeout_s) {
         // hAPI's hardware-version-3 set-up: actuator 1 on port 2, actuator 2 on port 1,
         // both counter-clockwise; encoders likewise, offsets 168 and 12 degrees,
@@ -76,7 +76,7 @@ public:
         frame += std::string("\x03\x01\x01", 3);  // encoder mask, directions
         frame += std::string("\x00\x00", 2);      // no analog sensors, no PWM pins
         for (float v : {12.0f, 4880.0f, 168.0f, 4880.0f}) put_float(frame, v);
-        link_.write(frame, Deadline(timeout_s_));
+        link_->write(frame, Deadline(timeout_s_));
         exchange();  // the first sample
     }
 
@@ -104,11 +104,21 @@ private:
         const double fx = force_N_[0], fy = force_N_[1];
         tau1 = ((p1.x - m1.x) * fx + (p1.y - m1.y) * fy) / (2 * h);
         tau2 = ((p2.x - m2.x) * fx + (p2.y - m2.y) * fy) / (2 * h);
+        // Near the forward-kinematic singularity (distal links in line) J grows without
+        // bound, and a garbled angle can land there. Over the rest of the workspace each
+        // column of J is at most 0.08 m long, so capping each torque at max_force x (l + L),
+        // both scaled together to keep the direction, never changes a regular force.
+        const double cap_N_m = limits_.max_force_N * (link_l_m + link_L_m);
+        const double largest = std::max(std::fabs(tau1), std::fabs(tau2));
+        if (largest > cap_N_m) {
+            tau1 *= cap_N_m / largest;
+            tau2 *= cap_N_m / largest;
+        }
     }
 
     // One cycle: send the torques for the newest force, read the two encoder angles.
     void exchange() {
-        const std::string where = "haply2diy " + link_.path();
+        const std::string where = "haply2diy " + link_->path();
         const Deadline deadline(timeout_s_);
         double tau1, tau2;
         torques(tau1, tau2);
@@ -117,10 +127,10 @@ private:
         frame += static_cast<char>(id_);
         put_float(frame, static_cast<float>(tau2));  // port 1 drives actuator 2
         put_float(frame, static_cast<float>(tau1));
-        link_.write(frame, deadline);
+        link_->write(frame, deadline);
         std::string reply;
         while (reply.size() < 9) {
-            if (link_.read_some(reply, deadline) == 0) {
+            if (link_->read_some(reply, deadline) == 0) {
                 if (reply.empty()) throw Error(OTF_E_TIMEOUT, where + ": no reply within the timeout");
                 throw Error(OTF_E_PROTOCOL, where + ": partial reply '" + printable(reply) + "'");
             }
@@ -152,7 +162,7 @@ private:
         th2_ = th2;
     }
 
-    SerialLink link_;
+    std::unique_ptr<ByteLink> link_;
     std::uint8_t id_;
     HapticLimits limits_;
     double timeout_s_;
@@ -165,15 +175,20 @@ private:
 
 }  // namespace
 
+std::unique_ptr<HapticBackend> haply2diy_over(std::unique_ptr<ByteLink> link, int device_id,
+                                              HapticLimits limits, double timeout_s) {
+    return std::make_unique<Haply2Diy>(std::move(link), device_id, limits, timeout_s);
+}
+
 std::unique_ptr<HapticBackend> open_haply2diy(const Uri& uri, double timeout_s) {
     uri.allow_keys({"baud", "device_id", "max_force_N", "damping_N_s_per_mm", "stiffness_N_per_mm"});
     const double id = uri.number("device_id", 5);
     if (id != std::floor(id) || id < 0 || id > 255)
         throw Error(OTF_E_INVALID_ARG, "device URI '" + uri.text() + "': device_id must be 0-255");
     const HapticLimits limits = limits_from_uri(uri, {2.0, 0.002, 0.3});
-    return std::make_unique<Haply2Diy>(uri.device_path(),
-                                       serial_baud(uri.number("baud", 115200), "haply2diy"),
-                                       static_cast<int>(id), limits, timeout_s);
+    return haply2diy_over(std::make_unique<SerialLink>(
+                              uri.device_path(), serial_baud(uri.number("baud", 115200), "haply2diy")),
+                          static_cast<int>(id), limits, timeout_s);
 }
 
 }  // namespace otf::drivers

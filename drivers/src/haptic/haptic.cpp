@@ -32,7 +32,10 @@ HapticLimits limits_from_uri(const Uri& uri, const HapticLimits& defaults) {
 }
 
 Haptic::Haptic(const std::string& uri, double timeout_s)
-    : backend_(open_backend(Uri(uri), timeout_s)), limits_(backend_->limits()) {}
+    : Haptic(open_backend(Uri(uri), timeout_s)) {}
+
+Haptic::Haptic(std::unique_ptr<HapticBackend> backend)
+    : backend_(std::move(backend)), limits_(backend_->limits()) {}
 
 Haptic::~Haptic() {
     // Leave the device without force, whatever state it is in.
@@ -63,7 +66,15 @@ auto Haptic::talk(const char* what, Call&& call) {
 }
 
 HapticSample Haptic::read() {
-    return talk("read", [&] { return backend_->read(); });
+    return talk("read", [&] {
+        const HapticSample sample = backend_->read();
+        // A non-finite reading would reach the guidance as a position: fault instead.
+        for (int i = 0; i < 3; ++i)
+            if (!std::isfinite(sample.position_mm[i]) || !std::isfinite(sample.velocity_mm_s[i]))
+                throw Error(OTF_E_PROTOCOL, "the device reported a position or velocity that is "
+                                            "not a finite number");
+        return sample;
+    });
 }
 
 Xyz Haptic::set_force(const Xyz& force_N) {

@@ -2,6 +2,7 @@
 // on any device failure faults the handle and sets the force to zero.
 #pragma once
 
+#include <memory>
 #include <mutex>
 #include <string>
 
@@ -12,6 +13,7 @@ namespace otf::drivers {
 class Haptic {
 public:
     Haptic(const std::string& uri, double timeout_s);
+    explicit Haptic(std::unique_ptr<HapticBackend> backend);
     ~Haptic();
     Haptic(const Haptic&) = delete;
     Haptic& operator=(const Haptic&) = delete;

@@ -48,7 +48,7 @@ std::vector<Row> read_replay(const std::string& path) {
         try {
             Row row{parse_number(f[0], where), {parse_number(f[1], where), parse_number(f[2], where),
                                                 parse_number(f[3], where)},
-                    with_buttons ? static_cast<int>(parse_number(f[4], where)) : 0};
+                    with_buttons ? parse_integer(f[4], where) : 0};
             if (!rows.empty() && !(row.t_s > rows.back().t_s))
                 throw Error(OTF_E_INVALID_ARG, where + ": t_s must increase");
             rows.push_back(row);

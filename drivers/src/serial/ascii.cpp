@@ -1,6 +1,7 @@
 #include "serial/ascii.hpp"
 
 #include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -64,6 +65,14 @@ double parse_number(const std::string& text, const std::string& context) {
     if (text.empty() || end == begin || *end != '\0' || errno == ERANGE || !std::isfinite(value))
         throw Error(OTF_E_PROTOCOL, context + ": '" + printable(text) + "' is not a number");
     return value;
+}
+
+int parse_integer(const std::string& text, const std::string& context) {
+    const double value = parse_number(text, context);
+    if (value != std::floor(value) || value < INT_MIN || value > INT_MAX)
+        throw Error(OTF_E_PROTOCOL,
+                    context + ": '" + printable(text) + "' is not a whole number in int range");
+    return static_cast<int>(value);
 }
 
 }  // namespace otf::drivers

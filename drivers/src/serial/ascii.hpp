@@ -16,6 +16,9 @@ std::vector<std::string> split_lines(const std::string& text);
 std::vector<std::string> split(const std::string& text, char separator);
 // The whole of `text` as a finite number, else OTF_E_PROTOCOL.
 double parse_number(const std::string& text, const std::string& context);
+// The whole of `text` as a whole number that fits an int (status bits, error codes), else
+// OTF_E_PROTOCOL: converting a larger double to int is undefined behaviour.
+int parse_integer(const std::string& text, const std::string& context);
 // Printable form of raw bytes for messages: "rk,0,1\x11".
 std::string printable(const std::string& bytes);
 

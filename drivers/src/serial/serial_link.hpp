@@ -2,30 +2,15 @@
 // otf::Error with the status of common.h (EIO and friends: OTF_E_DISCONNECTED).
 #pragma once
 
-#include <chrono>
-#include <cstddef>
 #include <string>
+
+#include "serial/byte_link.hpp"
 
 struct sp_port;
 
 namespace otf::drivers {
 
-// The end of one call's time budget.
-class Deadline {
-public:
-    explicit Deadline(double seconds)
-        : end_(std::chrono::steady_clock::now() +
-               std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                   std::chrono::duration<double>(seconds))) {}
-    // Milliseconds left, rounded up so a wait never ends early; 0 once passed.
-    unsigned remaining_ms() const;
-    bool passed() const { return std::chrono::steady_clock::now() >= end_; }
-
-private:
-    std::chrono::steady_clock::time_point end_;
-};
-
-class SerialLink {
+class SerialLink : public ByteLink {
 public:
     // Opens path at baud, 8N1, no flow control in the port: the drivers see XON/XOFF
     // bytes themselves (the NV 40/3 marks the end of each command with one).
@@ -34,18 +19,13 @@ public:
     // otf-emu, or socat - is opened with termios instead; all reading and writing goes
     // through the one poll-based path below either way.
     SerialLink(const std::string& path, int baud);
-    ~SerialLink();
+    ~SerialLink() override;
     SerialLink(const SerialLink&) = delete;
     SerialLink& operator=(const SerialLink&) = delete;
 
-    // Writes every byte before the deadline or throws (OTF_E_TIMEOUT, OTF_E_DISCONNECTED).
-    void write(const std::string& bytes, const Deadline& deadline);
-    // Appends the bytes that arrive before the deadline, returning as soon as some do;
-    // returns how many arrived (0: none in time).
-    std::size_t read_some(std::string& into, const Deadline& deadline);
-
-    const std::string& path() const { return path_; }
-    int baud() const { return baud_; }
+    void write(const std::string& bytes, const Deadline& deadline) override;
+    std::size_t read_some(std::string& into, const Deadline& deadline) override;
+    const std::string& path() const override { return path_; }
 
 private:
     [[noreturn]] void fail(const char* what, int error_number) const;

@@ -5,9 +5,11 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace otf::drivers {
 
+class ByteLink;
 class Uri;
 using Xyz = std::array<double, 3>;
 
@@ -32,5 +34,11 @@ public:
 std::unique_ptr<StageBackend> open_jena_nv40(const Uri& uri, double timeout_s);
 std::unique_ptr<StageBackend> open_pi_gcs(const Uri& uri, double timeout_s);
 std::unique_ptr<StageBackend> open_sim_stage(const Uri& uri);
+
+// The serial protocols over any byte link (the open_ functions pass a SerialLink; the fuzz
+// tests a scripted one). `axes` are the three GCS axis names.
+std::unique_ptr<StageBackend> jena_nv40_over(std::unique_ptr<ByteLink> link, double timeout_s);
+std::unique_ptr<StageBackend> pi_gcs_over(std::unique_ptr<ByteLink> link, double timeout_s,
+                                          std::vector<std::string> axes);
 
 }  // namespace otf::drivers

@@ -41,8 +41,8 @@ std::string fixed3(double value) {
 
 class JenaNv40 : public StageBackend {
 public:
-    JenaNv40(const std::string& path, int baud, double timeout_s)
-        : link_(path, baud), timeout_s_(timeout_s) {
+    JenaNv40(std::unique_ptr<ByteLink> link, double timeout_s)
+        : link_(std::move(link)), timeout_s_(timeout_s) {
         for (int ch = 0; ch < 3; ++ch) {
             command("setk," + std::to_string(ch) + ",1");
             command("cloop," + std::to_string(ch) + ",1");
@@ -52,18 +52,18 @@ public:
             travel_.min_um[ch] = value(query("dspclmin," + c, "dspclmin," + c + ","), "dspclmin");
             travel_.max_um[ch] = value(query("dspclmax," + c, "dspclmax," + c + ","), "dspclmax");
             if (!(travel_.min_um[ch] < travel_.max_um[ch]))
-                throw Error(OTF_E_DEVICE, "jena-nv40 " + link_.path() + ": channel " + c +
+                throw Error(OTF_E_DEVICE, "jena-nv40 " + link_->path() + ": channel " + c +
                                               " reports an empty travel [" +
                                               fixed3(travel_.min_um[ch]) + ", " +
                                               fixed3(travel_.max_um[ch]) + "] um");
             const std::string reply = query("stat," + c, "stat," + c + ",");
-            const int bits = static_cast<int>(value(reply, "stat"));
+            const int bits = parse_integer(reply, "jena-nv40 " + link_->path() + ": stat");
             const int needed = stat_closed_loop | stat_sensor | stat_remote;
             if ((bits & needed) != needed) {
                 char hex[16];
                 std::snprintf(hex, sizeof hex, "0x%04x", bits);
                 throw Error(OTF_E_DEVICE,
-                            "jena-nv40 " + link_.path() + ": channel " + c + " has stat " + hex +
+                            "jena-nv40 " + link_->path() + ": channel " + c + " has stat " + hex +
                                 " after setk and cloop: " +
                                 (bits & stat_remote ? "" : "not in remote control; ") +
                                 (bits & stat_sensor ? "" : "no sensor; ") +
@@ -89,7 +89,7 @@ public:
         const std::string reply = query("measure", "aw,");
         const std::vector<std::string> fields = split(reply, ',');
         if (fields.size() != 3)
-            throw Error(OTF_E_PROTOCOL, "jena-nv40 " + link_.path() + ": measure: reply 'aw," +
+            throw Error(OTF_E_PROTOCOL, "jena-nv40 " + link_->path() + ": measure: reply 'aw," +
                                             printable(reply) + "' does not hold three values");
         Xyz xyz{};
         for (int ch = 0; ch < 3; ++ch) xyz[ch] = value(fields[ch], "measure");
@@ -98,14 +98,14 @@ public:
 
 private:
     double value(const std::string& text, const char* command_name) const {
-        return parse_number(text, "jena-nv40 " + link_.path() + ": " + command_name);
+        return parse_number(text, "jena-nv40 " + link_->path() + ": " + command_name);
     }
 
     // A command the controller answers with its XON only.
     void command(const std::string& text) {
         const std::vector<std::string> lines = exchange(text);
         if (!lines.empty())
-            throw Error(OTF_E_PROTOCOL, "jena-nv40 " + link_.path() + ": '" + text +
+            throw Error(OTF_E_PROTOCOL, "jena-nv40 " + link_->path() + ": '" + text +
                                             "' got the unexpected reply '" + printable(lines[0]) +
                                             "'");
     }
@@ -114,7 +114,7 @@ private:
     std::string query(const std::string& text, const std::string& prefix) {
         const std::vector<std::string> lines = exchange(text);
         if (lines.size() != 1 || lines[0].compare(0, prefix.size(), prefix) != 0)
-            throw Error(OTF_E_PROTOCOL, "jena-nv40 " + link_.path() + ": '" + text + "' expects '" +
+            throw Error(OTF_E_PROTOCOL, "jena-nv40 " + link_->path() + ": '" + text + "' expects '" +
                                             prefix + "...', got '" +
                                             printable(lines.empty() ? "" : lines[0]) + "'");
         return lines[0].substr(prefix.size());
@@ -124,14 +124,14 @@ private:
     // An XOFF holds the link until an XON releases it; an XON seen while not held ends
     // the exchange.
     std::vector<std::string> exchange(const std::string& text) {
-        const std::string where = "jena-nv40 " + link_.path() + ": '" + text + "'";
+        const std::string where = "jena-nv40 " + link_->path() + ": '" + text + "'";
         const Deadline deadline(timeout_s_);
-        link_.write(text + "\r", deadline);
+        link_->write(text + "\r", deadline);
         std::string raw, reply;
         bool held = false;
         for (;;) {
             const std::size_t before = raw.size();
-            if (link_.read_some(raw, deadline) == 0) {
+            if (link_->read_some(raw, deadline) == 0) {
                 if (held)
                     throw Error(OTF_E_STALLED, where + ": the controller sent XOFF and no XON within " +
                                                    fixed3(timeout_s_) + " s");
@@ -164,25 +164,29 @@ private:
         std::vector<std::string> lines = split_lines(reply);
         for (const std::string& line : lines) {
             if (line.rfind("ErrorCode,", 0) != 0) continue;
-            const int code = static_cast<int>(parse_number(line.substr(10), where));
+            const int code = parse_integer(line.substr(10), where);
             throw Error(OTF_E_DEVICE, where + ": ErrorCode," + std::to_string(code) + " (" +
                                           error_meaning(code) + ")");
         }
         return lines;
     }
 
-    SerialLink link_;
+    std::unique_ptr<ByteLink> link_;
     double timeout_s_;
     Travel travel_{};
 };
 
 }  // namespace
 
+std::unique_ptr<StageBackend> jena_nv40_over(std::unique_ptr<ByteLink> link, double timeout_s) {
+    return std::make_unique<JenaNv40>(std::move(link), timeout_s);
+}
+
 std::unique_ptr<StageBackend> open_jena_nv40(const Uri& uri, double timeout_s) {
     uri.allow_keys({"baud"});
-    return std::make_unique<JenaNv40>(uri.device_path(),
-                                      serial_baud(uri.number("baud", 19200), "jena-nv40"),
-                                      timeout_s);
+    return jena_nv40_over(std::make_unique<SerialLink>(
+                              uri.device_path(), serial_baud(uri.number("baud", 19200), "jena-nv40")),
+                          timeout_s);
 }
 
 }  // namespace otf::drivers

@@ -28,8 +28,8 @@ const char* error_meaning(int code) {
 
 class PiGcs : public StageBackend {
 public:
-    PiGcs(const std::string& path, int baud, double timeout_s, std::vector<std::string> axes)
-        : link_(path, baud), timeout_s_(timeout_s), axes_(std::move(axes)) {
+    PiGcs(std::unique_ptr<ByteLink> link, double timeout_s, std::vector<std::string> axes)
+        : link_(std::move(link)), timeout_s_(timeout_s), axes_(std::move(axes)) {
         const std::string all = axis_list(7);
         set("SVO " + pairs({1, 1, 1}, 7, false));
         const Xyz servo = values("SVO? " + all, 7);
@@ -55,7 +55,7 @@ public:
 
 private:
     std::string where(const std::string& command) const {
-        return "pi-gcs " + link_.path() + ": '" + command + "'";
+        return "pi-gcs " + link_->path() + ": '" + command + "'";
     }
 
     std::string axis_list(int axes) const {
@@ -79,11 +79,11 @@ private:
     // A command without reply, then ERR? to learn whether it was taken.
     void set(const std::string& command) {
         const Deadline deadline(timeout_s_);
-        link_.write(command + "\n", deadline);
+        link_->write(command + "\n", deadline);
         const std::vector<std::string> lines = exchange("ERR?", deadline);
         if (lines.size() != 1)
             throw Error(OTF_E_PROTOCOL, where(command) + ": ERR? must answer one line");
-        const int code = static_cast<int>(parse_number(lines[0], where("ERR?")));
+        const int code = parse_integer(lines[0], where("ERR?"));
         if (code != 0)
             throw Error(OTF_E_DEVICE, where(command) + ": GCS error " + std::to_string(code) + " (" +
                                           error_meaning(code) + ")");
@@ -113,11 +113,11 @@ private:
 
     // Sends a query and reads its reply up to the LF not preceded by a space.
     std::vector<std::string> exchange(const std::string& command, const Deadline& deadline) {
-        link_.write(command + "\n", deadline);
+        link_->write(command + "\n", deadline);
         std::string raw;
         for (;;) {
             const std::size_t before = raw.size();
-            if (link_.read_some(raw, deadline) == 0) {
+            if (link_->read_some(raw, deadline) == 0) {
                 if (raw.empty())
                     throw Error(OTF_E_TIMEOUT, where(command) + ": no reply within the timeout");
                 require_ascii(raw, where(command));
@@ -136,7 +136,7 @@ private:
         }
     }
 
-    SerialLink link_;
+    std::unique_ptr<ByteLink> link_;
     double timeout_s_;
     std::vector<std::string> axes_;
     Travel travel_{};
@@ -158,12 +158,17 @@ std::vector<std::string> parse_axes(const Uri& uri) {
 
 }  // namespace
 
+std::unique_ptr<StageBackend> pi_gcs_over(std::unique_ptr<ByteLink> link, double timeout_s,
+                                          std::vector<std::string> axes) {
+    return std::make_unique<PiGcs>(std::move(link), timeout_s, std::move(axes));
+}
+
 std::unique_ptr<StageBackend> open_pi_gcs(const Uri& uri, double timeout_s) {
     uri.allow_keys({"baud", "axes"});
     std::vector<std::string> axes = parse_axes(uri);
-    return std::make_unique<PiGcs>(uri.device_path(),
-                                   serial_baud(uri.number("baud", 115200), "pi-gcs"), timeout_s,
-                                   std::move(axes));
+    return pi_gcs_over(std::make_unique<SerialLink>(
+                           uri.device_path(), serial_baud(uri.number("baud", 115200), "pi-gcs")),
+                       timeout_s, std::move(axes));
 }
 
 }  // namespace otf::drivers

@@ -27,8 +27,20 @@ void require_finite_xyz(const Xyz& xyz, const char* name) {
 }  // namespace
 
 Stage::Stage(const std::string& uri, double timeout_s)
-    : backend_(open_backend(Uri(uri), timeout_s)) {
+    : Stage(open_backend(Uri(uri), timeout_s)) {}
+
+Stage::Stage(std::unique_ptr<StageBackend> backend) : backend_(std::move(backend)) {
     travel_ = backend_->travel();
+    // No positioner this library drives reaches a metre; a travel beyond it is a garbled
+    // reply, and clamping to it would protect nothing.
+    constexpr double plausible_um = 1e6;
+    for (int i = 0; i < 3; ++i)
+        if (!(travel_.min_um[i] >= -plausible_um && travel_.max_um[i] <= plausible_um &&
+              travel_.min_um[i] < travel_.max_um[i]))
+            throw Error(OTF_E_DEVICE, "the stage reports a travel of [" +
+                                          std::to_string(travel_.min_um[i]) + ", " +
+                                          std::to_string(travel_.max_um[i]) + "] um on axis " +
+                                          std::to_string(i) + "; expected an interval within +-1 m");
     last_good_ = backend_->position();
 }
 

@@ -27,6 +27,7 @@ struct StreamStats {
 class Stage {
 public:
     Stage(const std::string& uri, double timeout_s);
+    explicit Stage(std::unique_ptr<StageBackend> backend);
     ~Stage();
     Stage(const Stage&) = delete;
     Stage& operator=(const Stage&) = delete;
