@@ -4,6 +4,15 @@ pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 # OpenCV (found at the top level) for the file: and opencv: cameras.
 set(OTF_OPENCV_LIBRARIES ${OTF_OPENCV_CORE} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_VIDEOIO})
 
+# The scene-file reader of the sim: camera, which otf-vision render shares (tools/).
+add_library(otf_scene_file STATIC src/camera/scene_file.cpp)
+set_target_properties(otf_scene_file PROPERTIES
+  POSITION_INDEPENDENT_CODE ON
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(otf_scene_file PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(otf_scene_file PUBLIC otforce::otforce PRIVATE nlohmann_json::nlohmann_json)
+
 # The drivers' objects once, for the shared library and for the fuzz targets that reach
 # the internal protocol parsers (tests/CMakeLists.txt).
 add_library(otforce_drivers_objects OBJECT
@@ -37,7 +46,7 @@ target_include_directories(otforce_drivers_objects
 target_include_directories(otforce_drivers_objects SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
 target_compile_definitions(otforce_drivers_objects PRIVATE OTF_BUILDING)
 find_package(Threads REQUIRED)
-set(OTF_DRIVERS_DEPENDENCIES PkgConfig::SERIALPORT ${OTF_OPENCV_LIBRARIES}
+set(OTF_DRIVERS_DEPENDENCIES otf_scene_file PkgConfig::SERIALPORT ${OTF_OPENCV_LIBRARIES}
     nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
 target_link_libraries(otforce_drivers_objects PUBLIC otforce::otforce ${OTF_DRIVERS_DEPENDENCIES})
 

@@ -434,7 +434,7 @@ set_tests_properties(tools.vision_bad_images_and_overlay PROPERTIES LABELS tools
 otf_tool_test(vision_bad_scene_radius 3 "radius_px \\(sphere 0\\) is -1"
   sh -c "printf '{\"width\":10,\"height\":10,\"spheres\":[{\"x_px\":1,\"y_px\":2,\"r_px\":-1}]}' > \"$1/neg.json\" && exec \"$2\" render \"$1/neg.json\" -o \"$1/neg.png\""
   sh ${VISION_WORK} ${VISION})
-otf_tool_test(vision_bad_scene_json 3 "is not valid JSON"
+otf_tool_test(vision_bad_scene_json 3 "not valid JSON"
   sh -c "printf '{\"width\":' > \"$1/cut.json\" && exec \"$2\" render \"$1/cut.json\" -o \"$1/cut.png\""
   sh ${VISION_WORK} ${VISION})
 otf_tool_test(vision_bad_scene_kind 3 "kind is 'bead'"

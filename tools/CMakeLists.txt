@@ -48,11 +48,12 @@ add_executable(otf-bench-drivers otf-bench-drivers/main.cpp)
 target_link_libraries(otf-bench-drivers PRIVATE otforce::otforce_drivers)
 add_dependencies(otf-bench-drivers otf-emu)
 
-# otf-vision reads and writes images with OpenCV's imgcodecs (and videos with videoio) and
-# JSON with nlohmann-json; the library's vision API does the rest.
+# otf-vision reads and writes images with OpenCV's imgcodecs (and videos with videoio),
+# JSON with nlohmann-json and scene files with the sim: camera's reader (drivers/); the
+# library's vision API does the rest.
 add_executable(otf-vision otf-vision/main.cpp)
 target_include_directories(otf-vision SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
-target_link_libraries(otf-vision PRIVATE otf_cli nlohmann_json::nlohmann_json
+target_link_libraries(otf-vision PRIVATE otf_cli otf_scene_file nlohmann_json::nlohmann_json
   ${OTF_OPENCV_VIDEOIO} ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_CORE})
 
 install(TARGETS otf-vision RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

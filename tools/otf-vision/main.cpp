@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "camera/scene_file.hpp"
 #include "cli/cli.hpp"
 #include "cli/progress.hpp"
 #include "otforce/otforce.h"
@@ -164,13 +165,6 @@ const char* kind_name(int32_t kind) {
         case OTF_SPHERE_MOBILE: return "mobile";
     }
     return "unknown";
-}
-
-int32_t kind_from_name(const std::string& name) {
-    if (name == "anchor") return OTF_SPHERE_ANCHOR;
-    if (name == "mobile") return OTF_SPHERE_MOBILE;
-    if (name == "unknown") return OTF_SPHERE_UNKNOWN;
-    throw InputError("kind is '" + name + "'; it must be anchor, mobile or unknown");
 }
 
 // The frame scaled to 8-bit colour for drawing, its display range from the 0.1 % quantile
@@ -376,57 +370,30 @@ int render_command(const std::vector<std::string>& words) {
     if (files.size() != 1) throw UsageError("render takes one SCENE.json");
     if (output.empty()) throw UsageError("render needs -o OUT.png or OUT.tiff");
 
-    json scene;
+    otf::drivers::SceneFile scene;
     {
         std::ifstream in(files[0]);
         if (!in) throw InputError("cannot open '" + files[0] + "'");
         try {
-            in >> scene;
-        } catch (const json::exception& e) {
-            throw InputError("'" + files[0] + "' is not valid JSON: " + e.what());
+            scene = otf::drivers::parse_scene_file(in, 65536);
+        } catch (const otf::drivers::SceneFileError& e) {
+            throw InputError("'" + files[0] + "': " + e.what());
         }
     }
-    otf_render_options o;
-    check(otf_render_options_init(&o, sizeof o));
-    std::vector<otf_sphere> spheres;
-    double width_px = 0, height_px = 0;
-    try {
-        // As doubles first: a size beyond int's range must be refused, not converted (UB).
-        width_px = scene.at("width").get<double>();
-        height_px = scene.at("height").get<double>();
-        o.psf_sigma_px = scene.value("psf_sigma_px", o.psf_sigma_px);
-        o.background_e = scene.value("background_e", o.background_e);
-        o.read_noise_e = scene.value("read_noise_e", o.read_noise_e);
-        o.anchor_brightness = scene.value("anchor_brightness", o.anchor_brightness);
-        for (const json& s : scene.at("spheres")) {
-            otf_sphere sphere{};
-            sphere.struct_size = sizeof sphere;
-            sphere.x_px = s.at("x_px").get<double>();
-            sphere.y_px = s.at("y_px").get<double>();
-            sphere.radius_px = s.at("r_px").get<double>();
-            sphere.kind = kind_from_name(s.value("kind", std::string("mobile")));
-            spheres.push_back(sphere);
-        }
-    } catch (const json::exception& e) {
-        throw InputError("'" + files[0] + "' is not a scene: " + e.what());
-    }
+    otf_render_options& o = scene.options;
     o.snr = args.number("snr", o.snr);
     const double seed = args.number("seed", 1.0);
     if (seed < 0 || seed > 9007199254740992.0 || seed != static_cast<double>(static_cast<uint64_t>(seed)))
         throw UsageError("--seed takes a whole number from 0 to 2^53");
     o.seed = static_cast<uint64_t>(seed);
     o.pixel_format = args.flag("8bit") ? OTF_PIXEL_GRAY8 : OTF_PIXEL_GRAY16;
-    if (!(width_px >= 1 && height_px >= 1 && width_px <= 65536 && height_px <= 65536) ||
-        width_px != std::floor(width_px) || height_px != std::floor(height_px))
-        throw InputError("the scene is " + otf::cli::format_value("%g", width_px) + " x " +
-                         otf::cli::format_value("%g", height_px) + " px; each side must be 1 to 65536");
-    const int width = static_cast<int>(width_px), height = static_cast<int>(height_px);
+    const int width = scene.width_px, height = scene.height_px;
     cv::Mat frame(height, width, args.flag("8bit") ? CV_8UC1 : CV_16UC1);
     check(otf_vision_render(frame.data, frame.total() * frame.elemSize(), width, height, frame.step,
-                            &o, spheres.data(), spheres.size(), sizeof(otf_sphere)));
+                            &o, scene.spheres.data(), scene.spheres.size(), sizeof(otf_sphere)));
     write_image(output, frame);
     std::printf("%s: %d x %d px, %zu spheres, SNR %g, seed %llu, %d bit\n", output.c_str(), width,
-                height, spheres.size(), o.snr, static_cast<unsigned long long>(o.seed),
+                height, scene.spheres.size(), o.snr, static_cast<unsigned long long>(o.seed),
                 args.flag("8bit") ? 8 : 16);
     return otf::cli::exit_ok;
 }

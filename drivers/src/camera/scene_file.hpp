@@ -1,0 +1,30 @@
+// The scene file of the synthetic camera (SPEC section 9), read alike by `otf-vision render`
+// and the sim: camera: JSON with width and height in px, spheres [{x_px, y_px, r_px, kind}]
+// (kind anchor, mobile or unknown; mobile when absent), and optionally psf_sigma_px,
+// background_e, read_noise_e and anchor_brightness.
+#pragma once
+
+#include <istream>
+#include <stdexcept>
+#include <vector>
+
+#include "otforce/vision.h"
+
+namespace otf::drivers {
+
+struct SceneFile {
+    int width_px = 0, height_px = 0;
+    otf_render_options options{};  // otf_render_options_init's, with the file's values on top
+    std::vector<otf_sphere> spheres;
+};
+
+// Why a text is not a scene; the caller adds where it came from.
+class SceneFileError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+// Each side must be a whole number from 1 to max_side_px.
+SceneFile parse_scene_file(std::istream& in, int max_side_px);
+
+}  // namespace otf::drivers
