@@ -161,14 +161,19 @@ otf_tool_test(bench_guidance_quick 0 "\"benchmark\": \"guidance_tick\".*\"obstac
               $<TARGET_FILE:otf-bench-guidance> --quick)
 otf_tool_test(bench_guidance_usage 2 "unknown option" $<TARGET_FILE:otf-bench-guidance> --fast)
 
-# The ABI against its committed baseline: any change to an existing function or type fails;
-# added functions do not. A sanitizer build is not the shipped ABI, so it skips the check.
+# Each library's ABI against its committed baseline (tools/abi-baseline): any change to an
+# existing function or type fails; added functions do not. A sanitizer build is not the
+# shipped ABI, so it skips the check.
 find_program(OTF_ABIDIFF abidiff)
 if(OTF_ABIDIFF AND NOT OTF_SANITIZE)
   add_test(NAME abi.baseline
            COMMAND ${OTF_ABIDIFF} --no-added-syms --exported-interfaces-only
                    ${PROJECT_SOURCE_DIR}/libotforce/abi/otforce.abi $<TARGET_FILE:otforce>)
-  set_tests_properties(abi.baseline PROPERTIES LABELS abi)
+  add_test(NAME abi.baseline_drivers
+           COMMAND ${OTF_ABIDIFF} --no-added-syms --exported-interfaces-only
+                   ${PROJECT_SOURCE_DIR}/libotforce/abi/otforce_drivers.abi
+                   $<TARGET_FILE:otforce_drivers>)
+  set_tests_properties(abi.baseline abi.baseline_drivers PROPERTIES LABELS abi)
 endif()
 
 # libFuzzer targets (the fuzz preset). Each runs for OTF_FUZZ_SECONDS under ctest, starting
