@@ -245,13 +245,10 @@ std::size_t Detector::detect(const FrameView& frame) {
                c.radius <= max_r && c.x >= -0.5 && c.y >= -0.5 && c.x <= frame.width - 0.5 &&
                c.y <= frame.height - 0.5 && c.sigma < c.radius;
     };
-    for (int root = 0; root < n; ++root) {
-        if (find_root(parent, root) != root) continue;
-        std::vector<int> members;
-        for (int i = 0; i < n; ++i)
-            if (find_root(parent, i) == root) members.push_back(i);
-        // A spurious seed (a ragged fringe of the mask) spoils its group's fit: drop the
-        // seeds whose discs are implausible, or else the weakest seed, and fit again.
+    // Fits `members` jointly; a spurious seed (a ragged fringe of the mask) spoils its
+    // group's fit, so the seeds whose discs are implausible, or else the weakest seed, are
+    // dropped and the rest fitted again.
+    auto fit_group = [&](std::vector<int> members) {
         GroupFit fit;
         while (!members.empty()) {
             std::vector<Disc> start;
@@ -274,7 +271,7 @@ std::size_t Detector::detect(const FrameView& frame) {
             }
             members = kept_members;
         }
-        if (members.empty()) continue;
+        if (members.empty()) return;
         for (const DiscFit& d : fit.discs) {
             const Disc& c = d.disc;
             otf_sphere s{};
@@ -295,6 +292,22 @@ std::size_t Detector::detect(const FrameView& frame) {
             s.sigma_radius_px = d.sd_radius;
             found.push_back(s);
             sd_amplitude.push_back(d.sd_amplitude);
+        }
+    };
+    // A joint fit costs O(n^3) per step in its 5 m + 1 parameters and is redone for every
+    // dropped seed, so a large group costs O(m^4): 18 s for a 640 x 480 frame of 1 % hot
+    // pixels. A group larger than this (a crowded field, or noise) is fitted seed by seed,
+    // each alone in its own window.
+    constexpr std::size_t max_joint_discs = 8;
+    for (int root = 0; root < n; ++root) {
+        if (find_root(parent, root) != root) continue;
+        std::vector<int> members;
+        for (int i = 0; i < n; ++i)
+            if (find_root(parent, i) == root) members.push_back(i);
+        if (members.size() <= max_joint_discs) {
+            fit_group(members);
+        } else {
+            for (int i : members) fit_group({i});
         }
     }
 
