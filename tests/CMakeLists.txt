@@ -380,6 +380,8 @@ add_custom_target(bench-vision
   COMMAND bench_vision --snr 5 --frames 10 --repeat 3
   COMMAND bench_vision --snr 20 --frames 10 --repeat 3
   COMMAND bench_vision --snr 100 --frames 10 --repeat 3
+  COMMAND bench_vision --snr 20 --frames 10 --repeat 3 --hot-pixels 0.001
+  COMMAND bench_vision --snr 20 --frames 10 --repeat 3 --hot-pixels 0.01
   DEPENDS bench_vision USES_TERMINAL)
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)

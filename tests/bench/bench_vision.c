@@ -4,7 +4,10 @@
  * object. With --write DIR it also writes each frame as a 16-bit PGM and its truth as CSV,
  * for tests/bench/compare_peers.py to run the reference localisers on the same frames.
  * usage: bench_vision [--snr S] [--frames N] [--repeat N] [--seed N] [--size PX] [--write DIR]
- *   --repeat N times each frame's detection N times (the first result is scored). */
+ *                     [--hot-pixels F]
+ *   --repeat N times each frame's detection N times (the first result is scored).
+ *   --hot-pixels F saturates a fraction F of the pixels (a camera's hot pixels and cosmic
+ *   rays), to compare the time and the scores with the clean frames of the same seed. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
@@ -45,7 +48,7 @@ static void write_frame(const char *dir, int index, const uint16_t *pixels, int3
 }
 
 int main(int argc, char **argv) {
-    double snr = 20.0, total_s = 0.0;
+    double snr = 20.0, total_s = 0.0, hot_fraction = 0.0;
     int frames = 5, seed = 1, repeat = 1, i, f, rep;
     int32_t size = 1024;
     const char *dir = NULL;
@@ -61,6 +64,7 @@ int main(int argc, char **argv) {
         else if (strcmp(argv[i], "--size") == 0) size = atoi(argv[i + 1]);
         else if (strcmp(argv[i], "--write") == 0) dir = argv[i + 1];
         else if (strcmp(argv[i], "--repeat") == 0) repeat = atoi(argv[i + 1]);
+        else if (strcmp(argv[i], "--hot-pixels") == 0) hot_fraction = atof(argv[i + 1]);
         else { fprintf(stderr, "bench_vision: unknown option %s\n", argv[i]); return 2; }
     }
     pixels = malloc((size_t)size * (size_t)size * sizeof *pixels);
@@ -79,6 +83,8 @@ int main(int argc, char **argv) {
             fprintf(stderr, "bench_vision: %s\n", otf_last_error());
             return 1;
         }
+        for (k = 0; k < (size_t)size * (size_t)size; ++k)
+            if (otf_test_uniform(&rng, 0.0, 1.0) < hot_fraction) pixels[k] = 65535;
         if (dir != NULL) write_frame(dir, f, pixels, size, truth, n);
         t0 = now_s();
         for (rep = 1; rep < repeat; ++rep)
@@ -114,12 +120,12 @@ int main(int argc, char **argv) {
         }
     }
     /* RMS centre error is per coordinate (x and y pooled), as trackpy reports it. */
-    printf("{\"snr\": %g, \"frames\": %d, \"size_px\": %d, \"spheres\": %zu, "
+    printf("{\"snr\": %g, \"hot_pixels\": %g, \"frames\": %d, \"size_px\": %d, \"spheres\": %zu, "
            "\"recall\": %.4f, \"precision\": %.4f, "
            "\"centre_rms_isolated_px\": %.4f, \"centre_rms_touching_px\": %.4f, "
            "\"radius_rms_px\": %.4f, \"mean_sigma_px\": %.4f, \"classification\": %.4f, "
            "\"ms_per_frame\": %.2f}\n",
-           snr, frames, (int)size, n_truth, (double)n_matched / (double)n_truth,
+           snr, hot_fraction, frames, (int)size, n_truth, (double)n_matched / (double)n_truth,
            n_found ? (double)n_matched / (double)n_found : 0.0,
            sqrt(se_iso / (2.0 * (double)(n_iso ? n_iso : 1))),
            sqrt(se_touch / (2.0 * (double)(n_touch ? n_touch : 1))),

@@ -270,6 +270,39 @@ START_TEST(empty_frames_give_no_spheres) {
 }
 END_TEST
 
+/* A camera's hot and dead pixels (1 % of them, on and off the spheres) change nothing
+ * found: the same spheres, centres within 0.05 px of the clean frame's; and a frame of hot
+ * pixels alone holds no sphere. */
+START_TEST(hot_and_dead_pixels_change_nothing) {
+    static uint16_t clean[SIDE * SIDE], spoilt[SIDE * SIDE];
+    otf_vision *vision = NULL;
+    otf_test_rng rng = {31};
+    otf_sphere scene[16], a[MAX_FOUND], b[MAX_FOUND];
+    int match[16];
+    otf_render_options o = render_options(20, 31);
+    size_t n = otf_scene_make(scene, &rng, SIDE, SIDE, 3, 2), ca, cb, i, k;
+    render(clean, &o, scene, n);
+    for (i = 0; i < SIDE * SIDE; ++i) {
+        const double u = otf_test_uniform(&rng, 0, 1);
+        spoilt[i] = u < 0.008 ? 65535 : u < 0.01 ? 0 : clean[i];
+    }
+    OTF_ASSERT_OK(otf_vision_new(&vision, NULL));
+    ca = detect16(a, vision, clean);
+    cb = detect16(b, vision, spoilt);
+    ck_assert_uint_eq(ca, n);
+    ck_assert_uint_eq(cb, n);
+    otf_scene_match(match, a, ca, b, cb);
+    for (k = 0; k < ca; ++k) {
+        ck_assert_int_ge(match[k], 0);
+        ck_assert_double_le(hypot(b[match[k]].x_px - a[k].x_px, b[match[k]].y_px - a[k].y_px), 0.05);
+    }
+    for (i = 0; i < SIDE * SIDE; ++i) spoilt[i] = otf_test_uniform(&rng, 0, 1) < 0.01 ? 65535 : 100;
+    cb = detect16(b, vision, spoilt);
+    ck_assert_uint_eq(cb, 0);
+    otf_vision_free(vision);
+}
+END_TEST
+
 /* Anchors (twice as bright under the laser) and mobile spheres are told apart from one
  * frame's intensities; a frame of one kind only cannot say which kind, so it says unknown. */
 START_TEST(classification_from_intensity) {
@@ -524,6 +557,7 @@ int main(void) {
     tcase_add_test(accuracy, touching_pairs_are_split_without_bias);
     tcase_add_test(accuracy, eight_bit_and_padded_frames);
     tcase_add_test(accuracy, empty_frames_give_no_spheres);
+    tcase_add_test(accuracy, hot_and_dead_pixels_change_nothing);
     tcase_add_test(classes, classification_from_intensity);
     tcase_add_test(classes, classification_from_a_fluorescence_frame);
     tcase_add_test(bad, older_records_get_their_prefix);

@@ -174,6 +174,31 @@ Seed start_of(const FrameView& frame, cv::Point2d peak, double extent, double ba
     return seed;
 }
 
+// A hot or dead pixel, or a cosmic-ray hit, is one pixel far from everything around it,
+// which no sphere's image is: the PSF spreads every edge and every small disc's peak over
+// the neighbours. Such a pixel, off its 3 x 3 median by more than 5 noise s.d. and by more
+// than half the height above the background, takes the median's value. Without this,
+// 0.1 % hot pixels halved the recall, and 1 % took it to 0.01 at 1.9 s per 1024 x 1024 frame
+// (bench_vision --hot-pixels).
+cv::Mat without_impulses(const FrameView& frame, double noise_sd, double background) {
+    const int type = frame.pixel_format == OTF_PIXEL_GRAY8 ? CV_8UC1 : CV_16UC1;
+    const cv::Mat raw(frame.height, frame.width, type, const_cast<void*>(frame.pixels),
+                      frame.stride_bytes);
+    // In the frame's own integer type throughout: OpenCV's SIMD paths, no float copies.
+    cv::Mat median, off, half_height;
+    cv::medianBlur(raw, median, 3);
+    cv::absdiff(raw, median, off);
+    // The height is the brighter of pixel and median: a dark pixel is measured against the
+    // light around it, so the notch between two touching spheres is left alone.
+    cv::max(raw, median, half_height);
+    cv::absdiff(half_height, cv::Scalar(background), half_height);
+    half_height.convertTo(half_height, type, 0.5);
+    const cv::Mat impulse = (off > std::max(5.0 * noise_sd, 1.0)) & (off > half_height);
+    cv::Mat cleaned = raw.clone();
+    median.copyTo(cleaned, impulse);
+    return cleaned;
+}
+
 int find_root(std::vector<int>& parent, int i) {
     while (parent[i] != i) i = parent[i] = parent[parent[i]];
     return i;
@@ -181,12 +206,15 @@ int find_root(std::vector<int>& parent, int i) {
 
 }  // namespace
 
-std::size_t Detector::detect(const FrameView& frame) {
-    const cv::Mat half = half_resolution(frame);
-    const Level level = robust_level(half);
+std::size_t Detector::detect(const FrameView& raw) {
+    // The level and noise are medians, which a few per cent of impulses do not move.
+    const Level level = robust_level(half_resolution(raw));
     // White camera noise: s.d. twice the 2 x 2 means' at full resolution, a third of it
     // after the box.
     const double raw_sd = 2.0 * level.sd, smooth_sd = level.sd / box;
+    const cv::Mat cleaned = without_impulses(raw, raw_sd, level.median);
+    const FrameView frame{cleaned.data, raw.width, raw.height, cleaned.step, raw.pixel_format};
+    const cv::Mat half = half_resolution(frame);
     cv::Mat smooth;
     cv::blur(half, smooth, cv::Size(box, box), cv::Point(-1, -1), cv::BORDER_REPLICATE);
     // Automatic: 5 s.d. of the smoothed background above its level, and at least one
@@ -295,7 +323,7 @@ std::size_t Detector::detect(const FrameView& frame) {
         }
     };
     // A joint fit costs O(n^3) per step in its 5 m + 1 parameters and is redone for every
-    // dropped seed, so a large group costs O(m^4): 18 s for a 640 x 480 frame of 1 % hot
+    // dropped seed, so a large group costs O(m^4): 18 s for a 640 x 480 frame of hot
     // pixels. A group larger than this (a crowded field, or noise) is fitted seed by seed,
     // each alone in its own window.
     constexpr std::size_t max_joint_discs = 8;
