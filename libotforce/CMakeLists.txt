@@ -45,6 +45,14 @@ add_library(otforce SHARED
   src/vision/track.cpp
   src/capi/vision.cpp)
 add_library(otforce::otforce ALIAS otforce)
+# The disc fit's inner loop (fit.cpp, model.cpp) is arithmetic: tracing its comparisons
+# for the fuzzer made fuzz_vision run at 10 inputs/s (57 % of the time in
+# __sanitizer_cov_trace_*cmp) and guides nothing that depends on the input's structure.
+# Without it: 33 inputs/s. Edge coverage and the sanitizers stay on.
+if(OTF_FUZZ)
+  set_source_files_properties(src/vision/fit.cpp src/vision/model.cpp PROPERTIES
+    COMPILE_OPTIONS "-fno-sanitize-coverage=trace-cmp")
+endif()
 
 target_include_directories(otforce
   PUBLIC
