@@ -185,15 +185,16 @@ cv::Mat without_impulses(const FrameView& frame, double noise_sd, double backgro
     const cv::Mat raw(frame.height, frame.width, type, const_cast<void*>(frame.pixels),
                       frame.stride_bytes);
     // In the frame's own integer type throughout: OpenCV's SIMD paths, no float copies.
-    cv::Mat median, off, half_height;
+    cv::Mat median, off, limit, impulse;
     cv::medianBlur(raw, median, 3);
     cv::absdiff(raw, median, off);
     // The height is the brighter of pixel and median: a dark pixel is measured against the
     // light around it, so the notch between two touching spheres is left alone.
-    cv::max(raw, median, half_height);
-    cv::absdiff(half_height, cv::Scalar(background), half_height);
-    half_height.convertTo(half_height, type, 0.5);
-    const cv::Mat impulse = (off > std::max(5.0 * noise_sd, 1.0)) & (off > half_height);
+    cv::max(raw, median, limit);
+    cv::absdiff(limit, cv::Scalar(background), limit);
+    limit.convertTo(limit, type, 0.5);
+    cv::max(limit, cv::Scalar(std::max(5.0 * noise_sd, 1.0)), limit);
+    cv::compare(off, limit, impulse, cv::CMP_GT);
     cv::Mat cleaned = raw.clone();
     median.copyTo(cleaned, impulse);
     return cleaned;
