@@ -47,7 +47,7 @@ Stage::Stage(std::unique_ptr<StageBackend> backend) : backend_(std::move(backend
 Stage::~Stage() { stream_stop(); }
 
 void Stage::throw_if_faulted() const {
-    std::lock_guard<std::mutex> lock(state_mutex_);
+    std::lock_guard<PiMutex> lock(state_mutex_);
     if (fault_ != 0)
         throw Error(OTF_E_FAULTED, "the stage faulted earlier and holds its last good position (" +
                                        fault_message_ + ")");
@@ -61,7 +61,7 @@ auto Stage::talk(const char* what, Call&& call) {
     try {
         return call();
     } catch (const Error& e) {
-        std::lock_guard<std::mutex> lock(state_mutex_);
+        std::lock_guard<PiMutex> lock(state_mutex_);
         fault_ = e.status();
         fault_message_ = std::string(what) + ": " + e.what();
         throw;
@@ -79,7 +79,7 @@ MoveResult Stage::move(const Xyz& target_um) {
     talk("move", [&] {
         std::optional<Xyz> held;
         {
-            std::lock_guard<std::mutex> lock(state_mutex_);
+            std::lock_guard<PiMutex> lock(state_mutex_);
             held = sent_;
         }
         int axes = 0;
@@ -87,7 +87,7 @@ MoveResult Stage::move(const Xyz& target_um) {
             if (!held || (*held)[i] != result.sent_um[i]) axes |= 1 << i;
         if (axes == 0) return;
         backend_->move(result.sent_um, axes);
-        std::lock_guard<std::mutex> lock(state_mutex_);
+        std::lock_guard<PiMutex> lock(state_mutex_);
         sent_ = result.sent_um;
         last_good_ = result.sent_um;
     });
@@ -97,25 +97,25 @@ MoveResult Stage::move(const Xyz& target_um) {
 Xyz Stage::position() {
     return talk("position", [&] {
         const Xyz xyz = backend_->position();
-        std::lock_guard<std::mutex> lock(state_mutex_);
+        std::lock_guard<PiMutex> lock(state_mutex_);
         last_good_ = xyz;
         return xyz;
     });
 }
 
 Xyz Stage::last_good_position() const {
-    std::lock_guard<std::mutex> lock(state_mutex_);
+    std::lock_guard<PiMutex> lock(state_mutex_);
     return last_good_;
 }
 
 int Stage::fault() const {
-    std::lock_guard<std::mutex> lock(state_mutex_);
+    std::lock_guard<PiMutex> lock(state_mutex_);
     return fault_;
 }
 
 void Stage::stream_start() {
     throw_if_faulted();
-    std::lock_guard<std::mutex> lock(state_mutex_);
+    std::lock_guard<PiMutex> lock(state_mutex_);
     if (streaming_) return;
     streaming_ = true;
     stopping_ = false;
@@ -127,7 +127,7 @@ void Stage::stream_start() {
 void Stage::stream_target(const Xyz& target_um) {
     require_finite_xyz(target_um, "target_xyz_um");
     throw_if_faulted();
-    std::lock_guard<std::mutex> lock(state_mutex_);
+    std::lock_guard<PiMutex> lock(state_mutex_);
     if (!streaming_)
         throw Error(OTF_E_INVALID_ARG, "the stream is not running: call otf_stage_stream_start");
     if (pending_) ++stats_.superseded;
@@ -137,19 +137,19 @@ void Stage::stream_target(const Xyz& target_um) {
 }
 
 StreamStats Stage::stream_stats() const {
-    std::lock_guard<std::mutex> lock(state_mutex_);
+    std::lock_guard<PiMutex> lock(state_mutex_);
     return stats_;
 }
 
 void Stage::stream_stop() {
     {
-        std::lock_guard<std::mutex> lock(state_mutex_);
+        std::lock_guard<PiMutex> lock(state_mutex_);
         if (!streaming_) return;
         stopping_ = true;
         wake_.notify_one();
     }
     stream_.join();
-    std::lock_guard<std::mutex> lock(state_mutex_);
+    std::lock_guard<PiMutex> lock(state_mutex_);
     streaming_ = false;
 }
 
@@ -157,7 +157,7 @@ void Stage::stream_loop() {
     for (;;) {
         Xyz target{};
         {
-            std::unique_lock<std::mutex> lock(state_mutex_);
+            std::unique_lock<PiMutex> lock(state_mutex_);
             wake_.wait(lock, [&] { return stopping_ || pending_.has_value(); });
             if (stopping_) return;
             target = *pending_;
@@ -168,7 +168,7 @@ void Stage::stream_loop() {
         } catch (...) {
             return;  // move() faulted the handle; stream_target now reports it
         }
-        std::lock_guard<std::mutex> lock(state_mutex_);
+        std::lock_guard<PiMutex> lock(state_mutex_);
         ++stats_.moves;
     }
 }

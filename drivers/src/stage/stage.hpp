@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "stage/backend.hpp"
+#include "stage/pi_mutex.hpp"
 
 namespace otf::drivers {
 
@@ -52,8 +53,8 @@ private:
     std::unique_ptr<StageBackend> backend_;
     Travel travel_{};
     std::mutex device_mutex_;          // one exchange with the device at a time
-    mutable std::mutex state_mutex_;   // everything below
-    std::condition_variable wake_;
+    mutable PiMutex state_mutex_;      // everything below
+    std::condition_variable_any wake_;
     int fault_ = 0;
     std::string fault_message_;
     Xyz last_good_{};
