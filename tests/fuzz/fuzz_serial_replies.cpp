@@ -14,6 +14,7 @@
 //   device failure the last torques written are zero.
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>

@@ -51,11 +51,6 @@ public:
             const std::string c = std::to_string(ch);
             travel_.min_um[ch] = value(query("dspclmin," + c, "dspclmin," + c + ","), "dspclmin");
             travel_.max_um[ch] = value(query("dspclmax," + c, "dspclmax," + c + ","), "dspclmax");
-            if (!(travel_.min_um[ch] < travel_.max_um[ch]))
-                throw Error(OTF_E_DEVICE, "jena-nv40 " + link_->path() + ": channel " + c +
-                                              " reports an empty travel [" +
-                                              fixed3(travel_.min_um[ch]) + ", " +
-                                              fixed3(travel_.max_um[ch]) + "] um");
             const std::string reply = query("stat," + c, "stat," + c + ",");
             const int bits = parse_integer(reply, "jena-nv40 " + link_->path() + ": stat");
             const int needed = stat_closed_loop | stat_sensor | stat_remote;

@@ -39,10 +39,6 @@ public:
                                               " did not switch to closed loop (servo on)");
         travel_.min_um = values("TMN? " + all, 7);
         travel_.max_um = values("TMX? " + all, 7);
-        for (int i = 0; i < 3; ++i)
-            if (!(travel_.min_um[i] < travel_.max_um[i]))
-                throw Error(OTF_E_DEVICE, where("TMN?/TMX?") + ": axis " + axes_[i] +
-                                              " reports an empty travel");
     }
 
     Travel travel() override { return travel_; }

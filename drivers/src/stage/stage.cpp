@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "core/error.hpp"
 #include "uri/uri.hpp"
@@ -31,16 +32,20 @@ Stage::Stage(const std::string& uri, double timeout_s)
 
 Stage::Stage(std::unique_ptr<StageBackend> backend) : backend_(std::move(backend)) {
     travel_ = backend_->travel();
-    // No positioner this library drives reaches a metre; a travel beyond it is a garbled
-    // reply, and clamping to it would protect nothing.
+    // Every backend's travel is checked here. No positioner this library drives reaches a
+    // metre; a travel beyond it, or an empty one, is a garbled reply, and clamping to it
+    // would protect nothing.
     constexpr double plausible_um = 1e6;
     for (int i = 0; i < 3; ++i)
         if (!(travel_.min_um[i] >= -plausible_um && travel_.max_um[i] <= plausible_um &&
-              travel_.min_um[i] < travel_.max_um[i]))
-            throw Error(OTF_E_DEVICE, "the stage reports a travel of [" +
-                                          std::to_string(travel_.min_um[i]) + ", " +
-                                          std::to_string(travel_.max_um[i]) + "] um on axis " +
-                                          std::to_string(i) + "; expected an interval within +-1 m");
+              travel_.min_um[i] < travel_.max_um[i])) {
+            char text[160];
+            std::snprintf(text, sizeof text,
+                          "the stage reports a travel of [%g, %g] um on axis %d; expected an "
+                          "interval within +-1 m, its minimum below its maximum",
+                          travel_.min_um[i], travel_.max_um[i], i);
+            throw Error(OTF_E_DEVICE, text);
+        }
     last_good_ = backend_->position();
 }
 
