@@ -84,16 +84,8 @@ struct Level {
     double median, sd;  // robust: the median and 1.4826 x the median absolute deviation
 };
 
-// The background level and noise of a frame from a sparse sample of its pixels (spheres
-// cover a small part of a frame, so the median is background).
-Level robust_level(const cv::Mat& image) {
-    std::vector<float> sample;
-    const int step_x = image.cols >= 256 ? 4 : 1, step_y = image.rows >= 256 ? 4 : 1;
-    sample.reserve(static_cast<std::size_t>(image.cols / step_x + 1) * (image.rows / step_y + 1));
-    for (int r = 0; r < image.rows; r += step_y) {
-        const float* row = image.ptr<float>(r);
-        for (int c = 0; c < image.cols; c += step_x) sample.push_back(row[c]);
-    }
+// The median and robust s.d. of a sample of pixel values (reordered in place).
+Level level_of(std::vector<float>& sample) {
     auto median_of = [](std::vector<float>& v) {
         auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
         std::nth_element(v.begin(), mid, v.end());
@@ -102,6 +94,29 @@ Level robust_level(const cv::Mat& image) {
     const double median = median_of(sample);
     for (float& v : sample) v = std::fabs(v - static_cast<float>(median));
     return {median, 1.4826 * median_of(sample)};
+}
+
+// The background level and noise of a frame from a sparse sample of its pixels (spheres
+// cover a small part of a frame, so the median is background), at half resolution ...
+Level robust_level(const cv::Mat& image) {
+    std::vector<float> sample;
+    const int step_x = image.cols >= 256 ? 4 : 1, step_y = image.rows >= 256 ? 4 : 1;
+    sample.reserve(static_cast<std::size_t>(image.cols / step_x + 1) * (image.rows / step_y + 1));
+    for (int r = 0; r < image.rows; r += step_y) {
+        const float* row = image.ptr<float>(r);
+        for (int c = 0; c < image.cols; c += step_x) sample.push_back(row[c]);
+    }
+    return level_of(sample);
+}
+
+// ... or at full resolution, as sparsely.
+Level robust_level(const FrameView& frame) {
+    std::vector<float> sample;
+    const int step_x = frame.width >= 512 ? 8 : 1, step_y = frame.height >= 512 ? 8 : 1;
+    sample.reserve(static_cast<std::size_t>(frame.width / step_x + 1) * (frame.height / step_y + 1));
+    for (int r = 0; r < frame.height; r += step_y)
+        for (int c = 0; c < frame.width; c += step_x) sample.push_back(pixel_at(frame, c, r));
+    return level_of(sample);
 }
 
 struct Seed {
@@ -208,14 +223,16 @@ int find_root(std::vector<int>& parent, int i) {
 }  // namespace
 
 std::size_t Detector::detect(const FrameView& raw) {
-    // The level and noise are medians, which a few per cent of impulses do not move.
-    const Level level = robust_level(half_resolution(raw));
+    check_frame(raw);
+    // Medians, which a few per cent of impulses do not move.
+    const Level raw_level = robust_level(raw);
+    const cv::Mat cleaned = without_impulses(raw, raw_level.sd, raw_level.median);
+    const FrameView frame{cleaned.data, raw.width, raw.height, cleaned.step, raw.pixel_format};
+    const cv::Mat half = half_resolution(frame);
+    const Level level = robust_level(half);
     // White camera noise: s.d. twice the 2 x 2 means' at full resolution, a third of it
     // after the box.
     const double raw_sd = 2.0 * level.sd, smooth_sd = level.sd / box;
-    const cv::Mat cleaned = without_impulses(raw, raw_sd, level.median);
-    const FrameView frame{cleaned.data, raw.width, raw.height, cleaned.step, raw.pixel_format};
-    const cv::Mat half = half_resolution(frame);
     cv::Mat smooth;
     cv::blur(half, smooth, cv::Size(box, box), cv::Point(-1, -1), cv::BORDER_REPLICATE);
     // Automatic: 5 s.d. of the smoothed background above its level, and at least one
