@@ -36,7 +36,7 @@ int evaluate_tick(const char* function, otf_guidance_forces* forces, otf_guidanc
                   const double trapped_um[3], const double stylus_velocity_mm_s[3], double time_s) {
     const int status = otf::capi::guard(function, otf::capi::error_of(guidance), [&] {
         const Eigen::Vector3d p = otf::require_point("trapped_um", trapped_um);
-        if (stylus_velocity_mm_s == nullptr) throw otf::Error(OTF_E_NULL, "stylus_velocity_mm_s is NULL");
+        otf::capi::require("stylus_velocity_mm_s", stylus_velocity_mm_s);
         otf::capi::require("guidance", guidance)
             ->guidance.evaluate(forces, p, Eigen::Map<const Eigen::Vector3d>(stylus_velocity_mm_s),
                                 time_s);

@@ -86,11 +86,8 @@ OTF_API int otf_teleop_disengage(otf_teleop* teleop) {
 
 OTF_API int otf_teleop_tick(otf_teleop_output* out, otf_teleop* teleop, const otf_teleop_input* in) {
     return tick(__func__, out, teleop, [&] {
-        otf_teleop_input input{};
-        const otf_teleop_input blank = input;
-        input = otf::read_options(input_name, otf::capi::require("in", in), blank,
-                                  otf::Teleop::input_fields());
-        return input;
+        return otf::read_options(input_name, otf::capi::require("in", in), otf_teleop_input{},
+                                 otf::Teleop::input_fields());
     });
 }
 

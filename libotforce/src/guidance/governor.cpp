@@ -1,7 +1,5 @@
 #include "guidance/governor.hpp"
 
-#include <algorithm>
-#include <cmath>
 #include <string>
 
 #include "core/error.hpp"

@@ -93,8 +93,8 @@ void Guidance::engage(double time_s) {
 double Guidance::ramp_at(double time_s) const {
     if (!engaged_) return 0.0;
     if (!(options_.ramp_in_s > 0)) return 1.0;
-    const double x = std::clamp((time_s - engaged_at_s_) / options_.ramp_in_s, 0.0, 1.0);
-    return x * x * (3.0 - 2.0 * x);  // smoothstep: no step in force or its rate
+    // No step in force or its rate.
+    return kernels::smoothstep((time_s - engaged_at_s_) / options_.ramp_in_s);
 }
 
 FieldSample Guidance::field_of(const SceneSnapshot& scene, const Eigen::Vector3d& p_um) const {
@@ -144,8 +144,7 @@ Eigen::Vector3d Guidance::fixture_of(const SceneSnapshot& scene, const Eigen::Ve
     const double distance_um = from_anchor.norm();
     if (!(distance_um < activation_um)) return Eigen::Vector3d::Zero();
     // Fade in over the outer 10 % of the activation radius (see guidance.h).
-    const double x = std::clamp((activation_um - distance_um) / (0.1 * activation_um), 0.0, 1.0);
-    const double strength = x * x * (3.0 - 2.0 * x);
+    const double strength = kernels::smoothstep((activation_um - distance_um) / (0.1 * activation_um));
     *active = true;
     // SPEC section 5: F = -k d_perp, d_perp the offset from the line, in mm.
     const Eigen::Vector3d off_line_um = from_anchor - from_anchor.dot(line.direction) * line.direction;

@@ -2,6 +2,8 @@
 // Every distance is in haptic mm; potentials in N mm, forces in N.
 #pragma once
 
+#include <algorithm>
+
 namespace otf::kernels {
 
 // A potential and the magnitude of its force along the kernel's own direction: toward the
@@ -41,6 +43,12 @@ inline Radial obstacle_firas(double g_mm, double contact_mm, double r_mm, double
     if (rho < 1e-3 * rho0) rho = 1e-3 * rho0;
     const double inverse_gap = 1.0 / rho - 1.0 / rho0;
     return {0.5 * eta * inverse_gap * inverse_gap, eta * inverse_gap / (rho * rho)};
+}
+
+// 0 below 0, 1 above 1, and 3x^2 - 2x^3 between: continuous with its first derivative.
+inline double smoothstep(double x) {
+    x = std::clamp(x, 0.0, 1.0);
+    return x * x * (3.0 - 2.0 * x);
 }
 
 }  // namespace otf::kernels

@@ -61,7 +61,8 @@ public:
         Plan plan;
         Eigen::Vector3d p = start_um;
         plan.vertices_um.push_back(p);
-        double potential = potential_at(p);
+        // The field at p, kept across passes: a refused step only shortens the next try.
+        FieldSample here = guidance_.field_of(scene_, p);
         double step = options_.max_step_um;
         bool stalled = false;
         plan.outcome = OTF_PLAN_STEP_LIMIT;
@@ -70,13 +71,14 @@ public:
                 plan.outcome = OTF_PLAN_REACHED;
                 break;
             }
-            const Eigen::Vector3d force = guidance_.field_of(scene_, p).force_N;
+            const Eigen::Vector3d force = here.force_N;
             const double f = force.norm();
             Eigen::Vector3d q;
-            double next_potential = 0;
-            if (f > 0 && slide(p, step * force / f, &q) && (next_potential = potential_at(q)) < potential) {
+            FieldSample next;
+            if (f > 0 && slide(p, step * force / f, &q) &&
+                (next = guidance_.field_of(scene_, q)).potential_N_mm < here.potential_N_mm) {
                 p = q;
-                potential = next_potential;
+                here = next;
                 step = std::min(1.5 * step, options_.max_step_um);
                 if ((p - plan.vertices_um.back()).norm() >= options_.vertex_spacing_um)
                     plan.vertices_um.push_back(p);
@@ -98,10 +100,6 @@ public:
     }
 
 private:
-    double potential_at(const Eigen::Vector3d& p) const {
-        return guidance_.field_of(scene_, p).potential_N_mm;
-    }
-
     // Whether a sphere of the trapped radius at p keeps clearance_um from everything. If
     // not, *normal and *depth describe one object it comes too near. The clearance covers
     // the chords the polyline cuts across curved surfaces between vertices.

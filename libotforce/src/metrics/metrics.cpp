@@ -50,7 +50,7 @@ otf_trial_metrics trial_metrics(const SceneSnapshot& scene, const double* t_s,
         if (k > 0 && !(t_s[k] > t_s[k - 1]))
             throw Error(OTF_E_INVALID_ARG, "t_s must increase; sample " + std::to_string(k) +
                                                " is not later than the one before");
-        require_point(("trapped_xyz_um[" + std::to_string(k) + "]").c_str(), trapped_xyz_um + 3 * k);
+        require_point("trapped_xyz_um", k, trapped_xyz_um + 3 * k);
     }
     const BindingLine& line = scene.binding_line;
     const double r_t = scene.trapped_radius_um;

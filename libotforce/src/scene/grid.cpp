@@ -9,7 +9,7 @@ namespace {
 // Half the xy diagonal of an object's bounds: how far its core reaches from its centre.
 double half_extent_xy(const Obstacle& o) {
     Eigen::Vector3d lo, hi;
-    o.bounds(-o.radius_um, &lo, &hi);
+    o.core_bounds(&lo, &hi);
     return 0.5 * (hi - lo).head<2>().norm();
 }
 }  // namespace

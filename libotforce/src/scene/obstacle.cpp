@@ -10,22 +10,20 @@ Eigen::Vector3d Obstacle::centre_um() const {
     return shape == OTF_SHAPE_CAPSULE ? Eigen::Vector3d(0.5 * (a_um + b_um)) : a_um;
 }
 
-void Obstacle::bounds(double margin_um, Eigen::Vector3d* lo, Eigen::Vector3d* hi) const {
-    const Eigen::Vector3d grow = Eigen::Vector3d::Constant(radius_um + margin_um);
+void Obstacle::core_bounds(Eigen::Vector3d* lo, Eigen::Vector3d* hi) const {
     switch (shape) {
         case OTF_SHAPE_CAPSULE:
-            *lo = a_um.cwiseMin(b_um) - grow;
-            *hi = a_um.cwiseMax(b_um) + grow;
+            *lo = a_um.cwiseMin(b_um);
+            *hi = a_um.cwiseMax(b_um);
             return;
         case OTF_SHAPE_BOX:
-            *lo = a_um - b_um - grow;
-            *hi = a_um + b_um + grow;
+            *lo = a_um - b_um;
+            *hi = a_um + b_um;
             return;
         case OTF_SHAPE_SPHERE:
             break;
     }
-    *lo = a_um - grow;
-    *hi = a_um + grow;
+    *lo = *hi = a_um;
 }
 
 void Obstacle::move_to(const Eigen::Vector3d& centre_um) {

@@ -22,8 +22,8 @@ struct Obstacle {
     double radius_um = 0.0;                          // 0 for a box
 
     Eigen::Vector3d centre_um() const;
-    // Axis-aligned bounds of the object grown by `margin_um`.
-    void bounds(double margin_um, Eigen::Vector3d* lo, Eigen::Vector3d* hi) const;
+    // Axis-aligned bounds of the core: a capsule's segment, a box, a sphere's centre.
+    void core_bounds(Eigen::Vector3d* lo, Eigen::Vector3d* hi) const;
     // Moves the object so that its centre is at `centre_um`.
     void move_to(const Eigen::Vector3d& centre_um);
 };

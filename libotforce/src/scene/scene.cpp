@@ -11,16 +11,26 @@ namespace {
 constexpr double pi = 3.14159265358979323846;
 
 std::string id_text(std::int32_t id) { return "id " + std::to_string(id); }
+
+// The name is made only for a message, so that checking a valid point allocates nothing.
+template <class Name>
+Eigen::Vector3d checked_point(Name name, const double* xyz) {
+    if (xyz == nullptr) throw Error(OTF_E_NULL, name() + " is NULL");
+    const Eigen::Vector3d p(xyz[0], xyz[1], xyz[2]);
+    if (!p.allFinite()) throw Error(OTF_E_INVALID_ARG, name() + " holds a NaN or Inf coordinate");
+    if (p.cwiseAbs().maxCoeff() > Scene::coordinate_limit_um)
+        throw Error(OTF_E_DOMAIN, name() + " lies more than 1 m from the origin");
+    return p;
+}
 }  // namespace
 
 Eigen::Vector3d require_point(const char* name, const double* xyz) {
-    if (xyz == nullptr) throw Error(OTF_E_NULL, std::string(name) + " is NULL");
-    const Eigen::Vector3d p(xyz[0], xyz[1], xyz[2]);
-    if (!p.allFinite())
-        throw Error(OTF_E_INVALID_ARG, std::string(name) + " holds a NaN or Inf coordinate");
-    if (p.cwiseAbs().maxCoeff() > Scene::coordinate_limit_um)
-        throw Error(OTF_E_DOMAIN, std::string(name) + " lies more than 1 m from the origin");
-    return p;
+    return checked_point([&] { return std::string(name); }, xyz);
+}
+
+Eigen::Vector3d require_point(const char* array_name, std::size_t index, const double* xyz) {
+    return checked_point([&] { return std::string(array_name) + "[" + std::to_string(index) + "]"; },
+                         xyz);
 }
 
 otf_scene_options Scene::defaults() {

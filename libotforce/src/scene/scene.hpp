@@ -84,7 +84,9 @@ private:
     std::shared_ptr<Store> store_;
 };
 
-// A point argument checked to be finite and within Scene::coordinate_limit_um.
+// A point argument checked to be finite and within Scene::coordinate_limit_um; the second
+// form names element `index` of an array in its messages.
 Eigen::Vector3d require_point(const char* name, const double* xyz);
+Eigen::Vector3d require_point(const char* array_name, std::size_t index, const double* xyz);
 
 }  // namespace otf

@@ -1,7 +1,6 @@
 #include "teleop/teleop.hpp"
 
 #include <algorithm>
-#include <cmath>
 
 #include "core/error.hpp"
 
@@ -107,13 +106,10 @@ void Teleop::tick(otf_teleop_output* out, const otf_teleop_input& in) {
     last_time_s_ = std::max(last_time_s_, in.time_s);
     const std::uint32_t governor_flags =
         governor_.step((beam_um_ - wanted_um).cwiseMax(-limit).cwiseMin(limit), dt_s);
-    const Eigen::Vector3d stage = governor_.position_um();
-    const Eigen::Vector3d trapped = beam_um_ - stage;
     otf_guidance_forces forces{};
     forces.struct_size = sizeof forces;
-    guidance_.evaluate(&forces, trapped, velocity, in.time_s);
-    *out = otf_teleop_output{};
-    out->flags = OTF_TELEOP_ENGAGED;
+    guidance_.evaluate(&forces, beam_um_ - governor_.position_um(), velocity, in.time_s);
+    hold(out, OTF_TELEOP_ENGAGED);  // the stage and sphere where the governor put them
     if (forces.flags & OTF_GUIDANCE_SATURATED) out->flags |= OTF_TELEOP_SATURATED;
     if (governor_flags & OTF_GOVERNOR_SPEED_LIMITED) out->flags |= OTF_TELEOP_SPEED_LIMITED;
     if (governor_flags & OTF_GOVERNOR_TRAVEL_CLAMPED) out->flags |= OTF_TELEOP_TRAVEL_CLAMPED;
@@ -121,8 +117,6 @@ void Teleop::tick(otf_teleop_output* out, const otf_teleop_input& in) {
     std::copy(forces.field_N, forces.field_N + 3, out->field_N);
     std::copy(forces.fixture_N, forces.fixture_N + 3, out->fixture_N);
     std::copy(forces.drag_N, forces.drag_N + 3, out->drag_N);
-    Eigen::Map<Eigen::Vector3d>(out->stage_target_um) = stage;
-    Eigen::Map<Eigen::Vector3d>(out->trapped_um) = trapped;
 }
 
 }  // namespace otf
