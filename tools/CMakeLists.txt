@@ -8,7 +8,7 @@ target_link_libraries(otf_cli PUBLIC otforce::otforce
   PRIVATE ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_CORE})
 
 add_executable(otf-calibrate otf-calibrate/main.cpp otf-calibrate/fits.cpp otf-calibrate/run.cpp)
-target_link_libraries(otf-calibrate PRIVATE otf_cli otf_sim otforce::otforce_drivers)
+target_link_libraries(otf-calibrate PRIVATE otf_cli otf_device_cli otf_sim otforce::otforce_drivers)
 
 add_executable(otf-bench-guidance otf-bench-guidance/main.cpp)
 target_link_libraries(otf-bench-guidance PRIVATE otf_cli)
@@ -67,6 +67,6 @@ target_link_libraries(otf_teleop_task PUBLIC otf_cli Eigen3::Eigen PRIVATE nlohm
 add_executable(otf-teleop otf-teleop/main.cpp otf-teleop/view.cpp)
 target_include_directories(otf-teleop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(otf-teleop SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
-target_link_libraries(otf-teleop PRIVATE otf_cli otf_teleop_task otf_sim otforce::otforce_drivers nlohmann_json::nlohmann_json Threads::Threads
+target_link_libraries(otf-teleop PRIVATE otf_cli otf_device_cli otf_teleop_task otf_sim otforce::otforce_drivers nlohmann_json::nlohmann_json Threads::Threads
   ${OTF_OPENCV_HIGHGUI} ${OTF_OPENCV_VIDEOIO} ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_CORE})
 install(TARGETS otf-teleop RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

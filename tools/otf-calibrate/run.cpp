@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/device_cli.hpp"
 #include "cli/progress.hpp"
 #include "otf-calibrate/fits.hpp"
 #include "otforce/drivers.h"
@@ -24,10 +25,6 @@ struct Free {
     void operator()(otf_vision* p) const { otf_vision_free(p); }
     void operator()(otf_stage* p) const { otf_stage_free(p); }
 };
-
-void check_driver(int status) {
-    if (status != OTF_OK) cli::check(status, otf_drivers_last_error());
-}
 
 // The bead's offset from the beam in one frame of the region of interest: the detection
 // nearest its centre, within one bead radius. False when the bead is not there (lost).
@@ -80,11 +77,11 @@ cli::Report run(const cli::Args& args) {
     std::unique_ptr<otf_stage, Free> stage;
     {
         otf_stage* raw = nullptr;
-        check_driver(otf_stage_open(&raw, stage_uri.c_str(), nullptr));
+        cli::check_device(otf_stage_open(&raw, stage_uri.c_str(), nullptr));
         stage.reset(raw);
     }
     double travel[6];
-    check_driver(otf_stage_travel(travel, 2, stage.get()));
+    cli::check_device(otf_stage_travel(travel, 2, stage.get()));
     const Eigen::Vector3d centre(0.5 * (travel[0] + travel[3]), 0.5 * (travel[1] + travel[4]), 0.5 * (travel[2] + travel[5]));
     otf_vision_options vo;
     cli::check(otf_vision_options_init(&vo, sizeof vo));
@@ -107,7 +104,7 @@ cli::Report run(const cli::Args& args) {
         // A fresh bead under the beam for every ramp, ramp_height_um above the glass.
         Eigen::Vector3d stage_um = centre - Eigen::Vector3d(leg_um / 2, 0, 0);
         double sent[3];
-        check_driver(otf_stage_move(sent, 1, nullptr, stage.get(), stage_um.data()));
+        cli::check_device(otf_stage_move(sent, 1, nullptr, stage.get(), stage_um.data()));
         const Eigen::Vector3d bead_um = beam_camera_um - stage_um;
         otf::sim::World world({{1, false, bead_um, radius_um, false}}, beam_camera_um,
                               static_cast<std::uint64_t>(seed) * 1000 + static_cast<std::uint64_t>(k), temperature_c);
@@ -120,7 +117,7 @@ cli::Report run(const cli::Args& args) {
             const int steps = static_cast<int>(std::ceil(leg_um / v / dt_s));
             for (int i = 0; i < steps && lost_frames < 3; ++i) {
                 stage_um.x() += direction * v * dt_s;
-                check_driver(otf_stage_move(sent, 1, nullptr, stage.get(), stage_um.data()));
+                cli::check_device(otf_stage_move(sent, 1, nullptr, stage.get(), stage_um.data()));
                 world.step(stage_um, dt_s);
                 t += dt_s;
                 if (t < next_frame) continue;

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "cli/cli.hpp"
+#include "cli/device_cli.hpp"
 #include "otf-teleop/task.hpp"
 #include "otf-teleop/view.hpp"
 #include "otforce/drivers.h"
@@ -36,6 +37,7 @@
 namespace {
 
 using otf::cli::check;
+using otf::cli::check_device;
 using Eigen::Vector3d;
 using otf::teleop::Task;
 using otf::teleop::read_task;
@@ -113,10 +115,6 @@ RawOut<T> raw_out(Owned<T>& owner) {
     return RawOut<T>{owner};
 }
 
-void check_driver(int status) {
-    if (status != OTF_OK) check(status, otf_drivers_last_error());
-}
-
 // --- the simulated specimen --------------------------------------------------------------
 
 // The default specimen: a 3.69 um anchor, the sphere under the beam to its left, and mobile
@@ -151,7 +149,7 @@ public:
             return;
         }
         otf_camera* raw = nullptr;
-        check_driver(otf_camera_open(&raw, uri.c_str(), nullptr));
+        check_device(otf_camera_open(&raw, uri.c_str(), nullptr));
         device_.reset(raw);
     }
     void grab(Frame* f, const Vector3d& stage_um) {
@@ -162,10 +160,10 @@ public:
             f->time_s = monotonic_s();
             return;
         }
-        check_driver(otf_camera_frame_size(&f->width, &f->height, device_.get()));
+        check_device(otf_camera_frame_size(&f->width, &f->height, device_.get()));
         f->pixels8.resize(static_cast<std::size_t>(f->width) * static_cast<std::size_t>(f->height));
         f->pixels16.clear();
-        check_driver(otf_camera_grab(f->pixels8.data(), f->pixels8.size(), nullptr, device_.get()));
+        check_device(otf_camera_grab(f->pixels8.data(), f->pixels8.size(), nullptr, device_.get()));
         f->time_s = monotonic_s();
     }
 
@@ -184,7 +182,7 @@ public:
             return;
         }
         otf_haptic* raw = nullptr;
-        check_driver(otf_haptic_open(&raw, uri.c_str(), nullptr));
+        check_device(otf_haptic_open(&raw, uri.c_str(), nullptr));
         device_.reset(raw);
     }
     bool simulated() const { return hand_.has_value(); }
@@ -392,7 +390,7 @@ int main(int argc, char** argv) {
         if (simulated) s.world = std::make_unique<otf::sim::World>(default_specimen(), s.beam_camera_um, seed);
         {
             otf_stage* raw = nullptr;
-            check_driver(otf_stage_open(&raw, stage_uri.c_str(), nullptr));
+            check_device(otf_stage_open(&raw, stage_uri.c_str(), nullptr));
             s.stage.reset(raw);
         }
         Vector3d stage_start = simulated ? Vector3d(s.beam_camera_um - default_specimen()[1].position_um) : Vector3d::Zero();
@@ -400,14 +398,14 @@ int main(int argc, char** argv) {
             // Centre the specimen's first sphere under the beam, and wait (bounded) for the
             // stage to settle there.
             const Vector3d wanted = stage_start;
-            check_driver(otf_stage_move(nullptr, 0, nullptr, s.stage.get(), wanted.data()));
+            check_device(otf_stage_move(nullptr, 0, nullptr, s.stage.get(), wanted.data()));
             for (const double give_up = monotonic_s() + 2.0; monotonic_s() < give_up;) {
-                check_driver(otf_stage_position(stage_start.data(), 1, s.stage.get()));
+                check_device(otf_stage_position(stage_start.data(), 1, s.stage.get()));
                 if ((stage_start - wanted).norm() < 1e-3) break;
                 std::this_thread::sleep_for(std::chrono::milliseconds(5));
             }
         }
-        check_driver(otf_stage_position(stage_start.data(), 1, s.stage.get()));
+        check_device(otf_stage_position(stage_start.data(), 1, s.stage.get()));
         s.stage_x = stage_start.x();
         s.stage_y = stage_start.y();
         s.stage_z = stage_start.z();
@@ -487,7 +485,7 @@ int main(int argc, char** argv) {
         otf_governor_options go;
         check(otf_governor_options_init(&go, sizeof go));
         double travel[6];
-        check_driver(otf_stage_travel(travel, 2, s.stage.get()));
+        check_device(otf_stage_travel(travel, 2, s.stage.get()));
         for (int i = 0; i < 3; ++i) {
             go.travel_min_um[i] = travel[i];
             go.travel_max_um[i] = travel[3 + i];
@@ -505,7 +503,7 @@ int main(int argc, char** argv) {
         if (!snapshots.empty()) otf::teleop::save_view(snapshots + "/view-0000.png", view_state(s, 0, "start"));
 
         // 5. The loops: stage stream, camera thread, haptic thread; the keys here.
-        check_driver(otf_stage_stream_start(s.stage.get()));
+        check_device(otf_stage_stream_start(s.stage.get()));
         std::vector<double> camera_grab_s, camera_vision_s;  // the camera thread's alone
         std::thread camera_thread([&] {
             // An ordinary thread: a real-time one rendering or detecting for tens of ms would

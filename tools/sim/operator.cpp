@@ -10,6 +10,8 @@ Operator::Operator(const OperatorParams& params, const Eigen::Vector3d& stylus_m
 
 void Operator::step(const Eigen::Vector3d& goal_mm, const Eigen::Vector3d& displayed_force_N,
                     double dt_s) {
+    // No time, no motion; and reaction_delay_s / 0 must not become a count (UB).
+    if (!(dt_s > 0)) return;
     // The eyes report where the stylus was reaction_delay_s ago.
     seen_.push_back(position_mm_);
     const std::size_t delay_steps = static_cast<std::size_t>(params_.reaction_delay_s / dt_s);

@@ -16,10 +16,6 @@ constexpr const char* options_name = "otf_camera_options";
 
 constexpr double default_timeout_s = 2.0;
 
-const otf::HandleError* error_of(const otf_camera* handle) {
-    return handle != nullptr ? &handle->error : nullptr;
-}
-
 }  // namespace
 
 extern "C" {
@@ -42,7 +38,7 @@ OTF_API void otf_camera_free(otf_camera* camera) { delete camera; }
 
 OTF_API int otf_camera_frame_size(int32_t* out_width, int32_t* out_height,
                                   const otf_camera* camera) {
-    return otf::capi::guard(__func__, error_of(camera), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(camera), [&] {
         otf::capi::require("camera", camera);
         otf::capi::require("out_width", out_width);
         otf::capi::require("out_height", out_height);
@@ -53,7 +49,7 @@ OTF_API int otf_camera_frame_size(int32_t* out_width, int32_t* out_height,
 
 OTF_API int otf_camera_grab(uint8_t* out_pixels, size_t out_capacity, double* out_time_s,
                             otf_camera* camera) {
-    return otf::capi::guard(__func__, error_of(camera), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(camera), [&] {
         otf::capi::require("camera", camera);
         otf::capi::require("out_pixels", out_pixels);
         const size_t needed = static_cast<size_t>(camera->camera.width()) *
@@ -67,7 +63,7 @@ OTF_API int otf_camera_grab(uint8_t* out_pixels, size_t out_capacity, double* ou
 }
 
 OTF_API int otf_camera_fault(int32_t* out_status, const otf_camera* camera) {
-    return otf::capi::guard(__func__, error_of(camera), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(camera), [&] {
         otf::capi::require("out_status", out_status);
         *out_status = otf::capi::require("camera", camera)->camera.fault();
     });

@@ -16,10 +16,6 @@ constexpr const char* options_name = "otf_haptic_options";
 
 constexpr double default_timeout_s = 0.5;
 
-const otf::HandleError* error_of(const otf_haptic* handle) {
-    return handle != nullptr ? &handle->error : nullptr;
-}
-
 }  // namespace
 
 extern "C" {
@@ -42,7 +38,7 @@ OTF_API void otf_haptic_free(otf_haptic* haptic) { delete haptic; }
 
 OTF_API int otf_haptic_read(double* out_position_mm, double* out_velocity_mm_s,
                             size_t out_capacity, int32_t* out_buttons, otf_haptic* haptic) {
-    return otf::capi::guard(__func__, error_of(haptic), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(haptic), [&] {
         otf::capi::require("haptic", haptic);
         otf::drivers::require_points("out_position_mm", out_position_mm, out_capacity, 1);
         otf::drivers::require_points("out_velocity_mm_s", out_velocity_mm_s, out_capacity, 1);
@@ -56,7 +52,7 @@ OTF_API int otf_haptic_read(double* out_position_mm, double* out_velocity_mm_s,
 
 OTF_API int otf_haptic_set_force(double* out_sent_N, size_t out_capacity, otf_haptic* haptic,
                                  const double* force_xyz_N) {
-    return otf::capi::guard(__func__, error_of(haptic), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(haptic), [&] {
         otf::capi::require("haptic", haptic);
         const otf::drivers::Xyz force =
             otf::drivers::read_xyz(otf::capi::require("force_xyz_N", force_xyz_N));
@@ -69,7 +65,7 @@ OTF_API int otf_haptic_set_force(double* out_sent_N, size_t out_capacity, otf_ha
 
 OTF_API int otf_haptic_limits(double* out_max_force_N, double* out_damping_N_s_per_mm,
                               double* out_stiffness_N_per_mm, const otf_haptic* haptic) {
-    return otf::capi::guard(__func__, error_of(haptic), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(haptic), [&] {
         otf::capi::require("haptic", haptic);
         otf::capi::require("out_max_force_N", out_max_force_N);
         otf::capi::require("out_damping_N_s_per_mm", out_damping_N_s_per_mm);
@@ -82,7 +78,7 @@ OTF_API int otf_haptic_limits(double* out_max_force_N, double* out_damping_N_s_p
 }
 
 OTF_API int otf_haptic_fault(int32_t* out_status, const otf_haptic* haptic) {
-    return otf::capi::guard(__func__, error_of(haptic), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(haptic), [&] {
         otf::capi::require("out_status", out_status);
         *out_status = otf::capi::require("haptic", haptic)->haptic.fault();
     });

@@ -16,10 +16,6 @@ constexpr const char* options_name = "otf_stage_options";
 
 constexpr double default_timeout_s = 0.5;
 
-const otf::HandleError* error_of(const otf_stage* handle) {
-    return handle != nullptr ? &handle->error : nullptr;
-}
-
 }  // namespace
 
 extern "C" {
@@ -42,7 +38,7 @@ OTF_API void otf_stage_free(otf_stage* stage) { delete stage; }
 
 OTF_API int otf_stage_travel(double* out_min_max_xyz_um, size_t out_capacity,
                              const otf_stage* stage) {
-    return otf::capi::guard(__func__, error_of(stage), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(stage), [&] {
         otf::capi::require("stage", stage);
         double* out = otf::drivers::require_points("out_min_max_xyz_um", out_min_max_xyz_um,
                                                    out_capacity, 2);
@@ -55,7 +51,7 @@ OTF_API int otf_stage_travel(double* out_min_max_xyz_um, size_t out_capacity,
 OTF_API int otf_stage_move(double* out_sent_xyz_um, size_t out_capacity,
                            int32_t* out_clamped_axes, otf_stage* stage,
                            const double* target_xyz_um) {
-    return otf::capi::guard(__func__, error_of(stage), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(stage), [&] {
         otf::capi::require("stage", stage);
         const otf::drivers::Xyz target =
             otf::drivers::read_xyz(otf::capi::require("target_xyz_um", target_xyz_um));
@@ -68,7 +64,7 @@ OTF_API int otf_stage_move(double* out_sent_xyz_um, size_t out_capacity,
 }
 
 OTF_API int otf_stage_position(double* out_xyz_um, size_t out_capacity, otf_stage* stage) {
-    return otf::capi::guard(__func__, error_of(stage), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(stage), [&] {
         otf::capi::require("stage", stage);
         double* out = otf::drivers::require_points("out_xyz_um", out_xyz_um, out_capacity, 1);
         otf::drivers::write_xyz(out, stage->stage.position());
@@ -77,7 +73,7 @@ OTF_API int otf_stage_position(double* out_xyz_um, size_t out_capacity, otf_stag
 
 OTF_API int otf_stage_last_good_position(double* out_xyz_um, size_t out_capacity,
                                          const otf_stage* stage) {
-    return otf::capi::guard(__func__, error_of(stage), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(stage), [&] {
         otf::capi::require("stage", stage);
         double* out = otf::drivers::require_points("out_xyz_um", out_xyz_um, out_capacity, 1);
         otf::drivers::write_xyz(out, stage->stage.last_good_position());
@@ -85,20 +81,20 @@ OTF_API int otf_stage_last_good_position(double* out_xyz_um, size_t out_capacity
 }
 
 OTF_API int otf_stage_fault(int32_t* out_status, const otf_stage* stage) {
-    return otf::capi::guard(__func__, error_of(stage), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(stage), [&] {
         otf::capi::require("out_status", out_status);
         *out_status = otf::capi::require("stage", stage)->stage.fault();
     });
 }
 
 OTF_API int otf_stage_stream_start(otf_stage* stage) {
-    return otf::capi::guard(__func__, error_of(stage), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(stage), [&] {
         otf::capi::require("stage", stage)->stage.stream_start();
     });
 }
 
 OTF_API int otf_stage_stream_target(otf_stage* stage, const double* target_xyz_um) {
-    return otf::capi::guard(__func__, error_of(stage), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(stage), [&] {
         otf::capi::require("stage", stage);
         stage->stage.stream_target(
             otf::drivers::read_xyz(otf::capi::require("target_xyz_um", target_xyz_um)));
@@ -107,7 +103,7 @@ OTF_API int otf_stage_stream_target(otf_stage* stage, const double* target_xyz_u
 
 OTF_API int otf_stage_stream_stats(uint64_t* out_targets, uint64_t* out_moves,
                                    uint64_t* out_superseded, const otf_stage* stage) {
-    return otf::capi::guard(__func__, error_of(stage), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(stage), [&] {
         const otf::drivers::StreamStats stats =
             otf::capi::require("stage", stage)->stage.stream_stats();
         if (out_targets != nullptr) *out_targets = stats.targets;
@@ -117,7 +113,7 @@ OTF_API int otf_stage_stream_stats(uint64_t* out_targets, uint64_t* out_moves,
 }
 
 OTF_API int otf_stage_stream_stop(otf_stage* stage) {
-    return otf::capi::guard(__func__, error_of(stage), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(stage), [&] {
         otf::capi::require("stage", stage)->stage.stream_stop();
     });
 }

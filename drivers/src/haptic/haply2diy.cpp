@@ -64,7 +64,8 @@ float get_float(const std::string& bytes, std::size_t at) {
 class Haply2Diy : public HapticBackend {
 public:
     Haply2Diy(std::unique_ptr<ByteLink> link, int device_id, HapticLimits limits, double timeout_s)
-        : link_(std::move(link)), id_(static_cast<std::uint8_t>(device_id)), limits_(limits),
+        : link_(std::move(link)), where_("haply2diy " + link_->path()),
+          id_(static_cast<std::uint8_t>(device_id)), limits_(limits),
           timeout_s_(timeout_s) {
         // hAPI's hardware-version-3 set-up: actuator 1 on port 2, actuator 2 on port 1,
         // both counter-clockwise; encoders likewise, offsets 168 and 12 degrees,
@@ -118,7 +119,6 @@ private:
 
     // One cycle: send the torques for the newest force, read the two encoder angles.
     void exchange() {
-        const std::string where = "haply2diy " + link_->path();
         const Deadline deadline(timeout_s_);
         double tau1, tau2;
         torques(tau1, tau2);
@@ -131,12 +131,12 @@ private:
         std::string reply;
         while (reply.size() < 9) {
             if (link_->read_some(reply, deadline) == 0) {
-                if (reply.empty()) throw Error(OTF_E_TIMEOUT, where + ": no reply within the timeout");
-                throw Error(OTF_E_PROTOCOL, where + ": partial reply '" + printable(reply) + "'");
+                if (reply.empty()) throw Error(OTF_E_TIMEOUT, where_ + ": no reply within the timeout");
+                throw Error(OTF_E_PROTOCOL, where_ + ": partial reply '" + printable(reply) + "'");
             }
         }
         if (reply.size() != 9 || static_cast<std::uint8_t>(reply[0]) != id_)
-            throw Error(OTF_E_PROTOCOL, where + ": garbled reply '" + printable(reply) +
+            throw Error(OTF_E_PROTOCOL, where_ + ": garbled reply '" + printable(reply) +
                                             "' (expected device ID " + std::to_string(id_) +
                                             " and two angles)");
         // Port 1 carries encoder 2, port 2 encoder 1.
@@ -144,7 +144,7 @@ private:
         Point2 e;
         const double th1 = angle1_deg * pi / 180, th2 = angle2_deg * pi / 180;
         if (!std::isfinite(angle1_deg) || !std::isfinite(angle2_deg) || !end_effector(th1, th2, e))
-            throw Error(OTF_E_PROTOCOL, where + ": garbled reply: angles " +
+            throw Error(OTF_E_PROTOCOL, where_ + ": garbled reply: angles " +
                                             std::to_string(angle1_deg) + ", " +
                                             std::to_string(angle2_deg) +
                                             " deg are outside the mechanism");
@@ -163,6 +163,7 @@ private:
     }
 
     std::unique_ptr<ByteLink> link_;
+    const std::string where_;  // for messages; made once, not on every 1 kHz exchange
     std::uint8_t id_;
     HapticLimits limits_;
     double timeout_s_;

@@ -53,6 +53,10 @@ Stage::~Stage() { stream_stop(); }
 
 void Stage::throw_if_faulted() const {
     std::lock_guard<PiMutex> lock(state_mutex_);
+    throw_if_faulted_locked();
+}
+
+void Stage::throw_if_faulted_locked() const {
     if (fault_ != 0)
         throw Error(OTF_E_FAULTED, "the stage faulted earlier and holds its last good position (" +
                                        fault_message_ + ")");
@@ -119,8 +123,8 @@ int Stage::fault() const {
 }
 
 void Stage::stream_start() {
-    throw_if_faulted();
     std::lock_guard<PiMutex> lock(state_mutex_);
+    throw_if_faulted_locked();
     if (streaming_) return;
     streaming_ = true;
     stopping_ = false;
@@ -131,8 +135,9 @@ void Stage::stream_start() {
 
 void Stage::stream_target(const Xyz& target_um) {
     require_finite_xyz(target_um, "target_xyz_um");
-    throw_if_faulted();
+    // One lock per call: the haptic thread calls this every tick.
     std::lock_guard<PiMutex> lock(state_mutex_);
+    throw_if_faulted_locked();
     if (!streaming_)
         throw Error(OTF_E_INVALID_ARG, "the stream is not running: call otf_stage_stream_start");
     if (pending_) ++stats_.superseded;

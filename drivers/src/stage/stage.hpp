@@ -48,6 +48,7 @@ private:
     template <class Call>
     auto talk(const char* what, Call&& call);
     void throw_if_faulted() const;
+    void throw_if_faulted_locked() const;  // with state_mutex_ held
     void stream_loop();
 
     std::unique_ptr<StageBackend> backend_;
