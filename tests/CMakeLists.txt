@@ -315,7 +315,7 @@ set(WITH_EMU sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/with_emu.sh $<TARGET_FILE:otf-
 otf_tool_test(stage_info 0 "\"travel_max_x_um\": 80, .*\"position_z_um\": 40" ${STAGE} sim: info --json)
 otf_tool_test(stage_move_clamped 0 "\"sent_z_um\": 80, \"clamped_axes\": 4.*|clamped axes: z"
               ${STAGE} sim: move 10 20 200 --json)
-otf_tool_test(stage_ramp 0 "\"ramps\": \[\{\"velocity_um_s\": 50, \"achieved_um_s\": 4[5-9]"
+otf_tool_test(stage_ramp 0 "\"ramps\": \\[\\{\"velocity_um_s\": 50, \"achieved_um_s\": 4[5-9]"
               ${STAGE} "sim:?slew_um_s=1000" ramp --axis y --velocities 50,100 --distance 4 --json)
 otf_tool_test(stage_ramp_csv 0 "^ramp,velocity_um_s,achieved_um_s,duration_s,commands,command_rate_hz"
               ${STAGE} sim: ramp --axis z --velocities 100 --distance 2 --csv)
@@ -410,7 +410,7 @@ otf_vision_test(vision_detect_json 0
   ${VISION} detect ${VISION_WORK}/frame.png --json)
 otf_vision_test(vision_detect_table 0 "^3 spheres in 200 x 160 px"
   ${VISION} detect ${VISION_WORK}/frame.png)
-otf_vision_test(vision_detect_csv 0 "^id,kind,x_px,y_px,r_px,x_um,y_um,r_um,intensity,sigma_px\n?.*"
+otf_vision_test(vision_detect_csv 0 "^id,kind,x_px,y_px,r_px,x_um,y_um,r_um,intensity,sigma_px$"
   ${VISION} detect ${VISION_WORK}/frame.png --csv)
 otf_vision_test(vision_detect_csv_row 0 "^3,mobile,140\\.[12][0-9]*,110\\.[01][0-9]*,8\\.[45][0-9]*,28\\.0[0-9]*,22\\.0[0-9]*,1\\.[67][0-9]*,"
   ${VISION} detect ${VISION_WORK}/frame.png --csv)

@@ -122,9 +122,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 otf_guidance_forces forces;
                 std::memset(&forces, 0, sizeof forces);
                 forces.struct_size = sizeof forces;
+                // A stale value a failing call would leave behind if it wrote nothing.
+                for (double& v : forces.total_N) v = 7.0;
                 in.point(a);
                 in.point(b);
                 const int status = otf_guidance_evaluate(&forces, guidance, a, b, in.number());
+                require(status == OTF_OK || (forces.total_N[0] == 0 && forces.total_N[1] == 0 &&
+                                             forces.total_N[2] == 0 && (forces.flags & OTF_GUIDANCE_ZEROED)),
+                        "an error gives zero force, flagged OTF_GUIDANCE_ZEROED");
                 if (guidance == nullptr) break;
                 double cap = 2.0;
                 otf_guidance_options used;
@@ -134,7 +139,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                                            forces.total_N[1] * forces.total_N[1] +
                                            forces.total_N[2] * forces.total_N[2]);
                 require(std::isfinite(f) && f <= cap * (1 + 1e-12), "|F| finite and <= force_max_N");
-                require(status == OTF_OK || f == 0, "an error gives zero force");
                 break;
             }
             case 10:

@@ -275,9 +275,15 @@ START_TEST(contacts_agree_with_libccd) {
         /* Leave out near-touching pairs, where either answer is right to rounding. */
         if (n == 1 && depth < 1e-6) { otf_scene_free(scene); continue; }
         if (n == 0) {
+            /* Within 1e-6 of touching: libccd hits at r + 1e-6 but not at r - 1e-6. A contact
+             * the closed form missed (libccd hits at r - 1e-6 too) is not skipped. */
+            int near_touch;
             ball.r += 1e-6;
-            if (ccdGJKIntersect(&shape, &ball, &ccd)) { otf_scene_free(scene); continue; }
-            ball.r -= 1e-6;
+            near_touch = ccdGJKIntersect(&shape, &ball, &ccd);
+            ball.r -= 2e-6;
+            near_touch = near_touch && !ccdGJKIntersect(&shape, &ball, &ccd);
+            ball.r += 1e-6;
+            if (near_touch) { otf_scene_free(scene); continue; }
         }
         ck_assert_msg((n == 1) == (ccdGJKIntersect(&shape, &ball, &ccd) != 0),
                       "kind %d: closed form says %s, libccd disagrees", shape.kind, n ? "contact" : "apart");
