@@ -315,7 +315,9 @@ set(WITH_EMU sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/with_emu.sh $<TARGET_FILE:otf-
 otf_tool_test(stage_info 0 "\"travel_max_x_um\": 80, .*\"position_z_um\": 40" ${STAGE} sim: info --json)
 otf_tool_test(stage_move_clamped 0 "\"sent_z_um\": 80, \"clamped_axes\": 4.*|clamped axes: z"
               ${STAGE} sim: move 10 20 200 --json)
-otf_tool_test(stage_ramp 0 "\"ramps\": \\[\\{\"velocity_um_s\": 50, \"achieved_um_s\": 4[5-9]"
+# The achieved speed is wall-clock distance over duration, so load lowers it (47-48 um/s on
+# a quiet machine, less under a parallel ctest): the test asks for 10 to 50, never above.
+otf_tool_test(stage_ramp 0 "\"ramps\": \\[\\{\"velocity_um_s\": 50, \"achieved_um_s\": ([1-4][0-9]|50)[.,]"
               ${STAGE} "sim:?slew_um_s=1000" ramp --axis y --velocities 50,100 --distance 4 --json)
 otf_tool_test(stage_ramp_csv 0 "^ramp,velocity_um_s,achieved_um_s,duration_s,commands,command_rate_hz"
               ${STAGE} sim: ramp --axis z --velocities 100 --distance 2 --csv)
