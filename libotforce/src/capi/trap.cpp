@@ -19,10 +19,6 @@ namespace {
 
 constexpr const char* options_name = "otf_trap_options";
 
-const otf::HandleError* error_of(const otf_trap* handle) {
-    return handle != nullptr ? &handle->error : nullptr;
-}
-
 otf::trap::Vec3 point(const double* xyz, std::size_t i) {
     return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
 }
@@ -70,7 +66,7 @@ OTF_API int otf_trap_new(otf_trap** out, const otf_trap_options* opts) {
 OTF_API void otf_trap_free(otf_trap* trap) { delete trap; }
 
 OTF_API int otf_trap_get_options(otf_trap_options* opts, const otf_trap* trap) {
-    return otf::capi::guard(__func__, error_of(trap), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(trap), [&] {
         otf::capi::require("trap", trap);
         otf::capi::require("opts", opts);
         otf::write_options(options_name, opts, opts->struct_size, trap->model.options(),
@@ -81,7 +77,7 @@ OTF_API int otf_trap_get_options(otf_trap_options* opts, const otf_trap* trap) {
 OTF_API int otf_trap_restoring_force(double* out_force_pN, size_t out_capacity,
                                      const otf_trap* trap, const double* offset_um,
                                      size_t count) {
-    return otf::capi::guard(__func__, error_of(trap), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(trap), [&] {
         const auto& model = otf::capi::require("trap", trap)->model;
         map_points(out_force_pN, out_capacity, offset_um, count, "offset_um",
                    [&](const otf::trap::Vec3& d) { return model.restoring_force_pN(d); });
@@ -90,7 +86,7 @@ OTF_API int otf_trap_restoring_force(double* out_force_pN, size_t out_capacity,
 
 OTF_API int otf_trap_drag(double* out_force_pN, size_t out_capacity, const otf_trap* trap,
                           const double* stage_velocity_um_s, size_t count) {
-    return otf::capi::guard(__func__, error_of(trap), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(trap), [&] {
         const auto& model = otf::capi::require("trap", trap)->model;
         map_points(out_force_pN, out_capacity, stage_velocity_um_s, count, "stage_velocity_um_s",
                    [&](const otf::trap::Vec3& v) { return model.drag_pN(v); });
@@ -98,7 +94,7 @@ OTF_API int otf_trap_drag(double* out_force_pN, size_t out_capacity, const otf_t
 }
 
 OTF_API int otf_trap_seed(otf_trap* trap, uint64_t seed) {
-    return otf::capi::guard(__func__, error_of(trap), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(trap), [&] {
         otf::capi::require("trap", trap)->model.seed(seed);
     });
 }
@@ -106,7 +102,7 @@ OTF_API int otf_trap_seed(otf_trap* trap, uint64_t seed) {
 OTF_API int otf_trap_step(double* out_offset_um, size_t out_capacity, otf_trap* trap,
                           const double* offset_um, const double* stage_velocity_um_s,
                           double dt_s) {
-    return otf::capi::guard(__func__, error_of(trap), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(trap), [&] {
         auto& model = otf::capi::require("trap", trap)->model;
         otf::capi::require("out_offset_um", out_offset_um);
         otf::capi::require("offset_um", offset_um);
@@ -120,7 +116,7 @@ OTF_API int otf_trap_step(double* out_offset_um, size_t out_capacity, otf_trap* 
 }
 
 OTF_API int otf_trap_escaped(int32_t* out_escaped, const otf_trap* trap, const double* offset_um) {
-    return otf::capi::guard(__func__, error_of(trap), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(trap), [&] {
         otf::capi::require("out_escaped", out_escaped);
         const auto& model = otf::capi::require("trap", trap)->model;
         *out_escaped = model.escaped(point(otf::capi::require("offset_um", offset_um), 0)) ? 1 : 0;

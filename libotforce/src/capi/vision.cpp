@@ -1,5 +1,4 @@
 // C entry points of otforce/vision.h.
-#include <cmath>
 #include <cstdint>
 
 #include "capi/guard.hpp"
@@ -31,11 +30,6 @@ constexpr const char* render_options_name = "otf_render_options";
 constexpr const char* tracker_options_name = "otf_tracker_options";
 constexpr const char* sphere_name = "otf_sphere";
 constexpr const char* track_name = "otf_track";
-
-template <class Handle>
-const otf::HandleError* error_of(const Handle* handle) {
-    return handle != nullptr ? &handle->error : nullptr;
-}
 
 otf::vision::FrameView frame_of(const void* pixels, int32_t width, int32_t height,
                                 size_t stride_bytes, int32_t pixel_format) {
@@ -78,7 +72,7 @@ OTF_API int otf_vision_new(otf_vision** out, const otf_vision_options* opts) {
 OTF_API void otf_vision_free(otf_vision* vision) { delete vision; }
 
 OTF_API int otf_vision_get_options(otf_vision_options* opts, const otf_vision* vision) {
-    return otf::capi::guard(__func__, error_of(vision), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(vision), [&] {
         otf::capi::require("vision", vision);
         otf::capi::require("opts", opts);
         otf::write_options(vision_options_name, opts, opts->struct_size,
@@ -89,7 +83,7 @@ OTF_API int otf_vision_get_options(otf_vision_options* opts, const otf_vision* v
 OTF_API int otf_vision_detect(size_t* out_count, otf_vision* vision, const void* pixels,
                               int32_t width, int32_t height, size_t stride_bytes,
                               int32_t pixel_format) {
-    return otf::capi::guard(__func__, error_of(vision), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(vision), [&] {
         otf::capi::require("out_count", out_count);
         otf::capi::require("vision", vision);
         *out_count = vision->detector.detect(
@@ -99,7 +93,7 @@ OTF_API int otf_vision_detect(size_t* out_count, otf_vision* vision, const void*
 
 OTF_API int otf_vision_classify(otf_vision* vision, const void* pixels, int32_t width,
                                 int32_t height, size_t stride_bytes, int32_t pixel_format) {
-    return otf::capi::guard(__func__, error_of(vision), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(vision), [&] {
         otf::capi::require("vision", vision);
         vision->detector.classify_fluorescence(
             frame_of(pixels, width, height, stride_bytes, pixel_format));
@@ -108,7 +102,7 @@ OTF_API int otf_vision_classify(otf_vision* vision, const void* pixels, int32_t 
 
 OTF_API int otf_vision_spheres(otf_sphere* out, size_t out_capacity, const otf_vision* vision,
                                uint32_t sphere_size) {
-    return otf::capi::guard(__func__, error_of(vision), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(vision), [&] {
         otf::capi::require("vision", vision);
         const std::vector<otf_sphere>& spheres = vision->detector.spheres();
         if (spheres.empty()) return;
@@ -174,7 +168,7 @@ OTF_API void otf_tracker_free(otf_tracker* tracker) { delete tracker; }
 OTF_API int otf_tracker_update(size_t* out_track_count, otf_tracker* tracker,
                                const otf_sphere* spheres, size_t count, uint32_t sphere_size,
                                int32_t beam_on, double beam_x_px, double beam_y_px) {
-    return otf::capi::guard(__func__, error_of(tracker), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(tracker), [&] {
         otf::capi::require("out_track_count", out_track_count);
         otf::capi::require("tracker", tracker);
         if (beam_on != 0 && beam_on != 1)
@@ -187,7 +181,7 @@ OTF_API int otf_tracker_update(size_t* out_track_count, otf_tracker* tracker,
 
 OTF_API int otf_tracker_tracks(otf_track* out, size_t out_capacity, const otf_tracker* tracker,
                                uint32_t track_size) {
-    return otf::capi::guard(__func__, error_of(tracker), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(tracker), [&] {
         otf::capi::require("tracker", tracker);
         const std::vector<otf_track>& tracks = tracker->tracker.tracks();
         if (tracks.empty()) return;
@@ -198,7 +192,7 @@ OTF_API int otf_tracker_tracks(otf_track* out, size_t out_capacity, const otf_tr
 }
 
 OTF_API int otf_tracker_trapped_id(int32_t* out_id, const otf_tracker* tracker) {
-    return otf::capi::guard(__func__, error_of(tracker), [&] {
+    return otf::capi::guard(__func__, otf::capi::error_of(tracker), [&] {
         otf::capi::require("out_id", out_id);
         *out_id = otf::capi::require("tracker", tracker)->tracker.trapped_id();
     });

@@ -25,11 +25,13 @@ std::vector<int> assign(const std::vector<std::vector<double>>& cost, double unm
     // 1-based potentials u (rows), v (columns); match[j] is the row of column j.
     std::vector<double> u(n + 1, 0.0), v(n + 1, 0.0);
     std::vector<int> match(n + 1, 0), way(n + 1, 0);
+    std::vector<double> minv(n + 1);
+    std::vector<char> used(n + 1);
     for (int i = 1; i <= n; ++i) {
         match[0] = i;
         int j0 = 0;
-        std::vector<double> minv(n + 1, inf);
-        std::vector<char> used(n + 1, 0);
+        std::fill(minv.begin(), minv.end(), inf);
+        std::fill(used.begin(), used.end(), 0);
         do {
             used[j0] = 1;
             const int i0 = match[j0];

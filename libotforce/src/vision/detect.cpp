@@ -10,7 +10,7 @@
 #include "core/error.hpp"
 #include "vision/classify.hpp"
 #include "vision/fit.hpp"
-#include "vision/model.hpp"
+#include "vision/union_find.hpp"
 
 namespace otf::vision {
 
@@ -215,10 +215,6 @@ cv::Mat without_impulses(const FrameView& frame, double noise_sd, double backgro
     return cleaned;
 }
 
-int find_root(std::vector<int>& parent, int i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
-    return i;
-}
 
 }  // namespace
 
@@ -386,7 +382,6 @@ std::size_t Detector::detect(const FrameView& raw) {
         for (std::size_t i = 0; i < kept.size(); ++i) kept[i].kind = kinds[i];
     }
     spheres_ = std::move(kept);
-    sd_amplitude_ = std::move(kept_sd);
     width_ = frame.width;
     height_ = frame.height;
     return spheres_.size();

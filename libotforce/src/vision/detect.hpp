@@ -31,7 +31,6 @@ public:
 private:
     otf_vision_options options_;
     std::vector<otf_sphere> spheres_;
-    std::vector<double> sd_amplitude_;  // parallel to spheres_
     int width_ = 0, height_ = 0;
 };
 

@@ -60,13 +60,4 @@ double disc_coverage_exact(double rho, double radius, double sigma) {
     return std::clamp(sum * h / 3.0, 0.0, 1.0);
 }
 
-double normal_quantile(double p) {
-    double lo = -normal_table::limit, hi = normal_table::limit;
-    for (int i = 0; i < 60 && hi - lo > 1e-9; ++i) {
-        const double mid = 0.5 * (lo + hi);
-        (normal_at(mid).cdf < p ? lo : hi) = mid;
-    }
-    return 0.5 * (lo + hi);
-}
-
 }  // namespace otf::vision

@@ -43,9 +43,6 @@ inline NormalAt normal_at(double u) {
             h00 * p0 - h10 * h * u0 * p0 + h01 * p1 - h11 * h * u1 * p1};
 }
 
-// The inverse of the normal CDF, for p in (0, 1); bisection on normal_at to 1e-9.
-double normal_quantile(double p);
-
 // The fitter's blurred disc (vision/fit.cpp): the straight-edge profile Phi((R - rho)/s)
 // with the first-order curvature correction, Phi(u) with u = (R - rho)/s - s/(2R).
 // Derivation: near the edge, a point at lateral offset t from the radial line is inside the

@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "vision/assignment.hpp"
+#include "vision/union_find.hpp"
 
 namespace otf::vision {
 
@@ -60,10 +61,6 @@ int32_t Tracker::trapped_id() const {
 
 namespace {
 
-int find_root(std::vector<int>& parent, int i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
-    return i;
-}
 
 double distance(double x0, double y0, double x1, double y1) {
     return std::hypot(x1 - x0, y1 - y0);
