@@ -107,6 +107,7 @@ void loop_1khz(const std::string& uri, bool stream, double seconds, bool last) {
     std::unique_ptr<otf_haptic, decltype(&otf_haptic_free)> haptic(raw, otf_haptic_free);
     if (stream) check(otf_stage_stream_start(stage.get()));
     std::vector<double> call_us;
+    call_us.reserve(static_cast<std::size_t>(seconds * 1000) + 16);  // no reallocation in the loop
     long ticks = 0, late = 0;
     const auto t0 = Clock::now();
     auto next = t0;
@@ -151,7 +152,16 @@ int main(int argc, char** argv) {
         return 2;
     }
     const std::string emu = argv[1];
-    const double seconds = argc >= 4 && std::string(argv[2]) == "--seconds" ? std::atof(argv[3]) : 1.0;
+    double seconds = 1.0;
+    if (argc >= 3) {
+        // Strictly: a typo read as 0 s would leave the loops without a sample to report.
+        char* end = nullptr;
+        seconds = argc == 4 && std::string(argv[2]) == "--seconds" ? std::strtod(argv[3], &end) : 0.0;
+        if (end == nullptr || *end != '\0' || !(seconds >= 0.05 && seconds <= 600)) {
+            std::fprintf(stderr, "otf-bench-drivers: --seconds takes a number from 0.05 to 600\n");
+            return 2;
+        }
+    }
     try {
         std::printf("{\n  \"link\": \"jena-nv40 on otf-emu (pseudo-terminal, byte time modelled)\",\n");
         std::printf("  \"command_rate\": [\n");

@@ -243,12 +243,8 @@ void write_log(const std::string& path, const std::vector<LogRow>& rows) {
 
 // --- the session ---------------------------------------------------------------------
 
-struct SceneSphere {
-    std::int32_t id;
-    int role;
-    Vector3d position_um;
-    double radius_um;
-};
+// A sphere as vision and the scene know it: the view's record.
+using SceneSphere = otf::teleop::ViewSphere;
 
 struct Session {
     // devices
@@ -334,8 +330,8 @@ void update_from_frame(Session& s, const Frame& f, bool first) {
 otf::teleop::ViewState view_state(Session& s, double t, const std::string& status) {
     otf::teleop::ViewState v;
     std::lock_guard<std::mutex> lock(s.view_mutex);
-    for (const auto& [id, sphere] : s.spheres)
-        if (sphere.role != OTF_ROLE_TRAPPED) v.spheres.push_back({id, sphere.role, sphere.position_um, sphere.radius_um});
+    for (const auto& entry : s.spheres)
+        if (entry.second.role != OTF_ROLE_TRAPPED) v.spheres.push_back(entry.second);
     v.sites_um = s.sites_um;
     v.trapped_um = Vector3d(s.trapped_x.load(), s.trapped_y.load(), s.trapped_z.load());
     v.trapped_radius_um = s.trapped_radius_um;

@@ -27,10 +27,6 @@ struct ViewState {
     std::string status;
 };
 
-// Draws the view centred on the trapped sphere, field_um across, size_px square, as a BGR
-// image (the type is cv::Mat; kept opaque here so callers need not include OpenCV).
-class ViewImage;
-
 // Writes the view as a PNG; a path that does not end in .png is refused.
 void save_view(const std::string& path, const ViewState& state);
 
