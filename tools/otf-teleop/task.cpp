@@ -3,7 +3,6 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "cli/cli.hpp"
 
@@ -59,11 +58,17 @@ Task parse_task(const std::string& json_text, const std::string& where) {
 }
 
 Task read_task(const std::string& path) {
+    // A task is a few lines: read at most 64 KiB, so an endless stream (/dev/zero, a FIFO
+    // that never closes) is refused at once instead of filling the memory.
+    constexpr std::size_t limit = 64 * 1024;
     std::ifstream in(path, std::ios::binary);
     if (!in) throw otf::cli::InputError(path + ": cannot open");
-    std::ostringstream text;
-    text << in.rdbuf();
-    return parse_task(text.str(), path);
+    std::string text(limit + 1, '\0');
+    in.read(&text[0], static_cast<std::streamsize>(text.size()));
+    text.resize(static_cast<std::size_t>(in.gcount()));
+    if (text.size() > limit) throw otf::cli::InputError(path + ": larger than 64 KiB: not a task file");
+    if (text.find('\0') != std::string::npos) throw otf::cli::InputError(path + ": holds a NUL byte: not a task file");
+    return parse_task(text, path);
 }
 
 }  // namespace otf::teleop
