@@ -106,9 +106,10 @@ std::int32_t World::trap(const Eigen::Vector3d& stage_um, double capture_um) {
     o.height_um = std::max(beam.z(), 1.01 * nearest->radius_um);
     otf_trap* made = nullptr;
     check(otf_trap_new(&made, &o));
-    check(otf_trap_seed(made, rng_()));
     otf_trap_free(trap_);
     trap_ = made;
+    const Eigen::Vector3d unit_velocity(1, 1, 1);  // the wall-corrected drag per axis, pN s/um
+    check(otf_trap_drag(trap_drag_pN_s_per_um_.data(), 1, trap_, unit_velocity.data(), 1));
     trapped_ = nearest->id;
     offset_um_ = nearest->position_um - beam;
     contact_s_ = 0;
@@ -145,6 +146,33 @@ std::vector<WorldSphere> World::spheres() const {
     return spheres_;
 }
 
+// The exact Ornstein-Uhlenbeck update of gamma d' = -kappa d + gamma v + sqrt(2 kT gamma) xi
+// over dt (Gillespie, Phys. Rev. E 54, 2084 (1996); physics.md section 6): with
+// a = dt kappa / gamma,
+//   d' = d e^-a + v dt (1 - e^-a)/a + sqrt(kT/kappa (1 - e^-2a)) N(0, 1),
+// so a sampled trace has exactly the variance kT/kappa and the corner frequency
+// kappa/(2 pi gamma) at any step, where Euler-Maruyama's 0.5 ms step gave 8 % too much
+// variance and f_c 7 % high. The Gaussian well is linearised by its secant stiffness
+// kappa exp(-s^2/(2 s_max^2)) at the step's start (F = -K d times that profile), exact
+// near the centre and an exponential Euler step near escape.
+void World::trap_step(const Eigen::Vector3d& stage_velocity_um_s, double dt_s) {
+    Eigen::Vector3d force_pN;
+    check(otf_trap_restoring_force(force_pN.data(), 1, trap_, offset_um_.data(), 1));
+    const Eigen::Vector3d linear_pN = -physics_.stiffness_pN_per_um.cwiseProduct(offset_um_);
+    const double s2 = linear_pN.squaredNorm();
+    const double profile = s2 > 0 ? force_pN.dot(linear_pN) / s2 : 1.0;
+    const double kT_pN_um = boltzmann_pN_um_per_K * (physics_.temperature_c + 273.15);
+    for (int i = 0; i < 3; ++i) {
+        const double gamma = trap_drag_pN_s_per_um_[i];
+        const double a = dt_s * physics_.stiffness_pN_per_um[i] * profile / gamma;
+        // (1 - e^-a)/a and (1 - e^-2a)/(2a), finite as a -> 0 (a force-free bead diffuses).
+        const double relax = a > 0 ? -std::expm1(-a) / a : 1.0;
+        const double spread = a > 0 ? -std::expm1(-2 * a) / (2 * a) : 1.0;
+        offset_um_[i] = offset_um_[i] * std::exp(-a) + stage_velocity_um_s[i] * dt_s * relax +
+                        std::sqrt(2 * kT_pN_um / gamma * dt_s * spread) * normal_(rng_);
+    }
+}
+
 void World::diffuse(double dt_s) {
     for (std::size_t i = 0; i < spheres_.size(); ++i) {
         WorldSphere& s = spheres_[i];
@@ -176,8 +204,7 @@ WorldEvent World::step(const Eigen::Vector3d& stage_um, double dt_s) {
     // A late tick is several steps of the trap: the Langevin step must resolve its
     // relaxation time (otforce/trap.h), so no step is longer than 0.5 ms.
     const int substeps = static_cast<int>(std::ceil(dt_s / 0.0005));
-    for (int k = 0; k < substeps; ++k)
-        check(otf_trap_step(offset_um_.data(), 1, trap_, offset_um_.data(), stage_velocity.data(), dt_s / substeps));
+    for (int k = 0; k < substeps; ++k) trap_step(stage_velocity, dt_s / substeps);
     const Eigen::Vector3d beam = beam_camera_um_ - stage_um;
     Eigen::Vector3d p = beam + offset_um_;
     p.z() = std::max(p.z(), bead->radius_um);  // the glass is solid

@@ -8,7 +8,8 @@
 //
 // Physics: anchors are fixed to the glass. Free spheres diffuse in the coverslip plane
 // (Stokes-Einstein with Faxen's wall factor, physics.md section 6). The trapped bead follows
-// the overdamped Langevin dynamics of otforce/trap.h in the moving fluid, so it escapes
+// the overdamped Langevin dynamics of otforce/trap.h in the moving fluid, stepped by the
+// exact Ornstein-Uhlenbeck update (World::trap_step), so it escapes
 // when the stage drags it past the trap's escape force. The glass and the other spheres
 // are solid; a biotin bead pressed against a streptavidin anchor (within the 10 nm reach
 // of the link) for bind_contact_s binds (the paper's "light pushing", section 8.2).
@@ -87,6 +88,7 @@ private:
     const WorldSphere* find(std::int32_t id) const;
     double diffusion_um2_s(const WorldSphere& s) const;
     void diffuse(double dt_s);
+    void trap_step(const Eigen::Vector3d& stage_velocity_um_s, double dt_s);
 
     mutable std::mutex mutex_;  // the camera thread reads while the haptic thread steps
     std::vector<WorldSphere> spheres_;
@@ -97,6 +99,7 @@ private:
     double undiffused_s_ = 0;    // time the free spheres have still to diffuse
     std::int32_t trapped_ = 0;
     otf_trap* trap_ = nullptr;
+    Eigen::Vector3d trap_drag_pN_s_per_um_ = Eigen::Vector3d::Ones();  // the trap's, per axis
     Eigen::Vector3d offset_um_ = Eigen::Vector3d::Zero();
     Eigen::Vector3d last_stage_um_ = Eigen::Vector3d::Zero();
     bool has_last_stage_ = false;
