@@ -7,8 +7,12 @@ same run (startup_baseline): one JSON object, medians of --repeats runs.
   baseline_load_ms       a program that loads libotforce and prints its version
   calibrate_psd_1e6_ms   otf-calibrate psd on a CSV of 10^6 samples, reading included
                          (target <= 150 ms)
+  calibrate_psd_1e6_npy_ms  the same samples as a NumPy .npy file
   baseline_read_1e6_ms   the floor program reading the same file with strtod
   libraries_loaded       shared libraries otf-calibrate loads (ldd)
+
+Each _ms figure has a _cpu_ms twin: the median CPU time (user + system) of the same
+runs, which other programs on a shared machine disturb less than the wall clock.
 
 usage: bench_tools.py --calibrate P --learn P --baseline P --work DIR [--repeats N]
 """
@@ -17,18 +21,39 @@ import json
 import math
 import os
 import random
+import resource
+import struct
 import subprocess
 import time
 
 
 def median_ms(command, repeats):
-    times = []
+    """Medians of the wall-clock and the CPU time of `repeats` runs, ms."""
+    times, cpu = [], []
     for _ in range(repeats):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
         times.append(time.perf_counter() - t0)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
     times.sort()
-    return round(1e3 * times[len(times) // 2], 2)
+    cpu.sort()
+    return round(1e3 * times[len(times) // 2], 2), round(1e3 * cpu[len(cpu) // 2], 2)
+
+
+def trace_npy(csv, path):
+    """The CSV's samples as a little-endian float64 .npy (format version 1.0)."""
+    if os.path.exists(path):
+        return
+    with open(csv) as f:
+        f.readline()
+        values = [float(line) for line in f]
+    header = "{'descr': '<f8', 'fortran_order': False, 'shape': (%d,), }" % len(values)
+    header += " " * (63 - (10 + len(header)) % 64) + "\n"
+    with open(path, "wb") as f:
+        f.write(b"\x93NUMPY\x01\x00" + struct.pack("<H", len(header)) + header.encode("latin-1"))
+        f.write(struct.pack("<%dd" % len(values), *values))
 
 
 def trace_csv(path, n):
@@ -55,20 +80,25 @@ def main():
     os.makedirs(args.work, exist_ok=True)
     csv = os.path.join(args.work, "trace_1e6.csv")
     trace_csv(csv, 1_000_000)
+    npy = os.path.join(args.work, "trace_1e6.npy")
+    trace_npy(csv, npy)
     psd = [args.calibrate, "psd", csv, "--sample-rate-hz", "50000", "--radius-um", "0.5",
            "--temperature-c", "20", "--json"]
     libraries = subprocess.run(["ldd", args.calibrate], capture_output=True, text=True).stdout
-    result = {
-        "repeats": args.repeats,
-        "calibrate_version_ms": median_ms([args.calibrate, "--version"], args.repeats),
-        "calibrate_version_target_ms": 30,
-        "learn_version_ms": median_ms([args.learn, "--version"], args.repeats),
-        "baseline_load_ms": median_ms([args.baseline], args.repeats),
-        "calibrate_psd_1e6_ms": median_ms(psd, max(3, args.repeats // 3)),
-        "calibrate_psd_1e6_target_ms": 150,
-        "baseline_read_1e6_ms": median_ms([args.baseline, csv], max(3, args.repeats // 3)),
-        "libraries_loaded": sum(1 for line in libraries.splitlines() if "=>" in line),
-    }
+    result = {"repeats": args.repeats}
+
+    def timed(key, command, repeats):
+        result[key], result[key.replace("_ms", "_cpu_ms")] = median_ms(command, repeats)
+
+    timed("calibrate_version_ms", [args.calibrate, "--version"], args.repeats)
+    result["calibrate_version_target_ms"] = 30
+    timed("learn_version_ms", [args.learn, "--version"], args.repeats)
+    timed("baseline_load_ms", [args.baseline], args.repeats)
+    timed("calibrate_psd_1e6_ms", psd, max(3, args.repeats // 3))
+    result["calibrate_psd_1e6_target_ms"] = 150
+    timed("calibrate_psd_1e6_npy_ms", [args.calibrate, "psd", npy] + psd[3:], max(3, args.repeats // 3))
+    timed("baseline_read_1e6_ms", [args.baseline, csv], max(3, args.repeats // 3))
+    result["libraries_loaded"] = sum(1 for line in libraries.splitlines() if "=>" in line)
     print(json.dumps(result))
 
 

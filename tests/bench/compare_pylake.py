@@ -90,7 +90,8 @@ def tweezepy_example(calibrate):
         np.savetxt(f, trace)
     try:
         mine = ours(calibrate, f.name, "--units", "nm", "--sample-rate-hz", "400", "--radius-um", "0.5",
-                    "--temperature-c", "23.85", "--camera-exposure-s", "0.0025")
+                    "--temperature-c", "23.85", "--camera-exposure-s", "0.0025",
+                    "--noise-floor", "none")  # tweezepy's model has no floor: like with like
     finally:
         os.unlink(f.name)
     return theirs, mine

@@ -123,5 +123,21 @@ check learn_two_files 2 "takes one input file" "$learn" "$data/trials.csv" "$dat
 check learn_npy 0 '"points_fitted": 20, "rows": "trial means"' sh -c "\"$python\" -c \"import numpy as np; np.save('$work/trials.npy', np.loadtxt('$data/trials.csv', delimiter=',', skiprows=1))\" && \"$learn\" \"$work/trials.npy\" --json"
 check learn_h5_csv_equal 0 '"r2": 0\.97' "$learn" "$data/trials.csv" --json
 
+# A file of 4 MB or more is parsed in two halves on two threads: trace.csv's rows 8 times
+# over (262 145 lines, 5 MB). It reads to the same numbers as the same samples in a .npy,
+# and its errors keep their line numbers and file order: one in the second half; one in
+# each half (the first is reported); blank lines across the middle (the first of them).
+{ head -1 "$data/trace.csv"; for i in 1 2 3 4 5 6 7 8; do sed '1d' "$data/trace.csv"; done; } > "$t/big.csv"
+"$python" -c "import sys, numpy as np; np.save(sys.argv[2], np.loadtxt(sys.argv[1], delimiter=',', skiprows=1)[:, 0])" \
+  "$t/big.csv" "$work/big.npy" || exit 1
+reference=$(stiffness "$work/big.npy")
+same big_text_in_two_halves "$t/big.csv"
+awk 'NR == 250000 { $0 = "abc,1" } 1' "$t/big.csv" > "$t/big_bad.csv"
+check big_bad_late 3 "big_bad\.csv:250000, column 1 \(x_um\): 'abc' is not a number" "$calibrate" $psd "$t/big_bad.csv"
+awk 'NR == 100000 { $0 = "1,2,3" } NR == 250000 { $0 = "abc,1" } 1' "$t/big.csv" > "$t/big_two.csv"
+check big_first_error_first 3 'big_two\.csv:100000: 3 fields; the header has 2' "$calibrate" $psd "$t/big_two.csv"
+awk 'NR >= 100000 && NR <= 160000 { $0 = "" } 1' "$t/big.csv" > "$t/big_blank.csv"
+check big_blank_across_the_middle 3 'big_blank\.csv:100000: an empty line inside the data' "$calibrate" $psd "$t/big_blank.csv"
+
 echo "readers: $((total - failed)) passed, $failed failed"
 [ "$failed" -eq 0 ]

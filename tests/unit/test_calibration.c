@@ -336,6 +336,50 @@ START_TEST(psd_camera_blur_and_wall) {
 }
 END_TEST
 
+/* A camera's positions carry white localisation noise: the simulated rig's vision adds
+ * about 6 % of the bead's blurred variance at SNR 20. Here 250 frames/s with a 4 ms
+ * exposure (the rig's run-active), kappa 10 pN/um, and white noise of 5 nm s.d. With the
+ * fitted floor, kappa is within 3 standard errors and 6 %, the floor gives the noise's
+ * variance back (floor x f_s) and equipartition, with the floor taken out and the blur
+ * restored, is within 5 %; without it, f_c is pushed up by more than 3 standard errors. */
+START_TEST(psd_camera_noise_floor) {
+    const size_t n = 100000;
+    const double fs = 250, kappa = 10.0, noise_um = 0.005;
+    double *x = malloc(n * sizeof *x);
+    const double gamma = bulk_gamma(1.75);
+    const double fc = kappa / (2 * 3.14159265358979 * gamma), D = otf_test_kT(20.0) / gamma;
+    otf_test_rng rng = {23};
+    otf_psd_options o;
+    otf_psd_result floor, plain;
+    size_t i;
+    ck_assert_ptr_nonnull(x);
+    otf_test_ou_trace(x, n, fc, D, fs, 0.004, 64, &rng);
+    for (i = 0; i < n; ++i) x[i] += noise_um * otf_test_normal(&rng);
+    OTF_ASSERT_OK(otf_psd_options_init(&o, sizeof o));
+    ck_assert_int_eq(o.noise_floor, 0);
+    o.camera_exposure_s = 0.004;
+    o.noise_floor = 1;
+    floor = psd(x, n, fs, &o);
+    ck_assert_int_eq(floor.converged, 1);
+    ck_assert_msg(fabs(floor.stiffness_pN_per_um - kappa) < 3 * floor.stiffness_err_pN_per_um &&
+                      fabs(floor.stiffness_pN_per_um / kappa - 1) < 0.06,
+                  "kappa %g +- %g", floor.stiffness_pN_per_um, floor.stiffness_err_pN_per_um);
+    ck_assert_msg(fabs(floor.noise_floor_per_hz * fs - noise_um * noise_um) < 3 * floor.noise_floor_err_per_hz * fs,
+                  "floor %g +- %g um^2/Hz: variance %g, truth %g", floor.noise_floor_per_hz, floor.noise_floor_err_per_hz,
+                  floor.noise_floor_per_hz * fs, noise_um * noise_um);
+    ck_assert_msg(fabs(floor.equipartition_stiffness_pN_per_um / kappa - 1) < 0.05, "equipartition %g",
+                  floor.equipartition_stiffness_pN_per_um);
+    o.noise_floor = 0;
+    plain = psd(x, n, fs, &o);
+    ck_assert_double_eq(plain.noise_floor_per_hz, 0);
+    ck_assert_msg(plain.corner_frequency_hz - fc > 3 * plain.corner_frequency_err_hz, "f_c %g +- %g without the floor, truth %g",
+                  plain.corner_frequency_hz, plain.corner_frequency_err_hz, fc);
+    o.noise_floor = 2;
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&plain, &o, x, n, fs), OTF_E_INVALID_ARG, "noise_floor");
+    free(x);
+}
+END_TEST
+
 /* The hydrodynamically correct spectrum (Berg-Sorensen and Flyvbjerg 2004, eq. 28). */
 static double hydro_power(double f, double fc, double D, double f_nu, double f_m) {
     const double w = sqrt(f / f_nu), a = fc - f * w - f * f / f_m, b = f + f * w;
@@ -630,7 +674,10 @@ START_TEST(psd_bad_input) {
     for (i = 0; i < 1024; ++i) x[i] = otf_test_normal(&rng);
     memset(&r, 0, sizeof r);
     r.struct_size = sizeof r;
-    OTF_ASSERT_FAILS(otf_psd_calibrate(&r, NULL, x, 100, 1000.0), OTF_E_DOMAIN, "512");
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&r, NULL, x, 100, 1000.0), OTF_E_DOMAIN, "256");
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&r, NULL, x, 255, 1000.0), OTF_E_DOMAIN, "at least 256 samples");
+    OTF_ASSERT_OK(otf_psd_calibrate(&r, NULL, x, 256, 1000.0)); /* 4 blocks of 64 */
+    ck_assert_int_eq(r.block_count, 4);
     OTF_ASSERT_FAILS(otf_psd_calibrate(&r, NULL, x, 1024, 0.0), OTF_E_DOMAIN, "sample_rate_hz");
     OTF_ASSERT_FAILS(otf_psd_calibrate(&r, NULL, NULL, 1024, 1000.0), OTF_E_NULL, "x_um");
     OTF_ASSERT_OK(otf_psd_options_init(&o, sizeof o));
@@ -641,7 +688,10 @@ START_TEST(psd_bad_input) {
     OTF_ASSERT_FAILS(otf_psd_calibrate(&r, &o, x, 1024, 1000.0), OTF_E_DOMAIN, "height_um");
     OTF_ASSERT_OK(otf_psd_options_init(&o, sizeof o));
     o.block_length = 512;
-    OTF_ASSERT_FAILS(otf_psd_calibrate(&r, &o, x, 1024, 1000.0), OTF_E_DOMAIN, "block_length");
+    OTF_ASSERT_FAILS(otf_psd_calibrate(&r, &o, x, 1024, 1000.0), OTF_E_DOMAIN, "block_length may be at most 256");
+    o.block_length = 256;
+    OTF_ASSERT_OK(otf_psd_calibrate(&r, &o, x, 1024, 1000.0));
+    ck_assert_int_eq(r.block_count, 4);
     OTF_ASSERT_OK(otf_psd_options_init(&o, sizeof o));
     o.fit_min_hz = 400;
     o.fit_max_hz = 410;
@@ -739,6 +789,7 @@ int main(void) {
     tcase_add_test(tc, heights_bad_input);
     tcase_add_test(tc, psd_point_sampled_aliasing);
     tcase_add_test(tc, psd_camera_blur_and_wall);
+    tcase_add_test(tc, psd_camera_noise_floor);
     tcase_add_test(tc, psd_hydrodynamic_correction);
     tcase_add_test(tc, psd_diode_filter_volts);
     tcase_add_test(tc, psd_gates);

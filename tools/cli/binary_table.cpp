@@ -236,6 +236,15 @@ Table read_npy(const std::string& label, const std::string& bytes, const TableRe
         throw InputError(label + ": the data are shorter than the shape (" + std::to_string(rows) + " x " +
                          std::to_string(cols) + ") says: truncated");
     const unsigned char* data = reinterpret_cast<const unsigned char*>(bytes.data() + data_start);
+    // Little-endian doubles with each column contiguous (one column, or Fortran order) on a
+    // little-endian machine: the columns are the bytes as they stand.
+    const std::uint16_t probe = 1;
+    unsigned char host_first_byte;
+    std::memcpy(&host_first_byte, &probe, 1);
+    if (kind == 'f' && size == 8 && !big_endian && host_first_byte == 1 && (cols == 1 || fortran)) {
+        for (std::size_t c = 0; c < cols; ++c) std::memcpy(columns[c].data(), data + c * rows * 8, rows * 8);
+        return to_table(label, {}, std::move(columns), request);
+    }
     for (std::size_t r = 0; r < rows; ++r)
         for (std::size_t c = 0; c < cols; ++c) {
             const std::size_t i = fortran ? c * rows + r : r * cols + c;

@@ -22,6 +22,16 @@ bool is_digit(char c) { return c >= '0' && c <= '9'; }
 }  // namespace
 
 bool parse_decimal(const char* begin, const char* end, double* value, std::string* reason) {
+    // The common case at once: from_chars reads exactly this grammar (below) but for
+    // "inf" and "nan", which start with neither a digit nor a point, and takes no '+'.
+    if (begin != end) {
+        const char* start = *begin == '+' ? begin + 1 : begin;
+        const char* lead = start != end && *start == '-' && start == begin ? start + 1 : start;
+        if (lead != end && (is_digit(*lead) || *lead == '.')) {
+            const auto [last, error] = std::from_chars(start, end, *value);
+            if (error == std::errc() && last == end) return true;
+        }
+    }
     // The grammar first: [+-] digits [. digits] [eE [+-] digits], at least one digit.
     const char* p = begin;
     if (p != end && (*p == '+' || *p == '-')) ++p;

@@ -68,6 +68,23 @@ void plot_escape(const std::string& path, const otf_escape_result& r, int distri
     cli::save_plot(path, plot);
 }
 
+// Why an escape fit found no spread, when every ramp that escaped did so at one stage
+// speed (one leg of a stepped ramp): the likelihood then narrows the distribution without
+// end. Empty when the escapes differ.
+std::string one_speed(const std::vector<double>& per_ramp, const std::string& command) {
+    std::vector<double> escapes;
+    for (double v : per_ramp)
+        if (v > 0.0) escapes.push_back(v);
+    if (escapes.size() < 2) return "";
+    const auto [lo, hi] = std::minmax_element(escapes.begin(), escapes.end());
+    if (*hi - *lo > 1e-9 * *hi) return "";
+    return "every ramp that escaped (" + std::to_string(escapes.size()) + " of " + std::to_string(per_ramp.size()) +
+           ") did so at the same stage speed, " + otf::cli::format_value("%g", *hi) +
+           " um/s, so the spread of escape speeds cannot be fitted: " +
+           (command == "run" ? "use a smaller --step-velocity-um-s, more --ramps or another --seed"
+                             : "record the ramps with a finer speed step, or more of them");
+}
+
 }  // namespace
 
 cli::Report escape(const cli::Args& args, const std::string& input) {
@@ -110,7 +127,7 @@ cli::Report escape_fit(const cli::Args& args, const EscapeSamples& samples, cons
                                     samples.offset_y_um.data(), n));
     per_ramp.resize(static_cast<std::size_t>(r.ramp_count));
     if (args.has("plot")) plot_escape(args.text("plot", ""), r, o.distribution, per_ramp);
-    return {{
+    cli::Report report{{
                 {"escape_velocity_um_s", "escape speed (median)", "um/s", r.escape_velocity_um_s},
                 {"escape_velocity_err_um_s", "  standard error", "um/s", r.escape_velocity_err_um_s},
                 {"escape_velocity_low_um_s", "  95 % interval, low", "um/s", r.escape_velocity_low_um_s},
@@ -128,6 +145,10 @@ cli::Report escape_fit(const cli::Args& args, const EscapeSamples& samples, cons
                 {"escaped_ramps", "ramps that escaped", "", static_cast<double>(r.escaped_count)},
             },
             r.converged == 1};
+    if (r.converged != 1) {
+        if (const std::string why = one_speed(per_ramp, command); !why.empty()) report.refusals.push_back(why);
+    }
+    return report;
 }
 
 cli::Report heights(const cli::Args& args, const std::string& input) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cli/cli.hpp"
+#include "cli/table.hpp"
 
 namespace otf::calibrate {
 
@@ -23,5 +24,7 @@ cli::Report heights(const cli::Args& args, const std::string& input);
 // psd.cpp: passive and active power-spectrum calibration.
 cli::Report psd(const cli::Args& args, const std::string& input);
 cli::Report active(const cli::Args& args, const std::string& input);
+// The same fits of a table already in memory (run-active's recording); `input` names it.
+cli::Report calibrate_table(const cli::Args& args, const cli::Table& table, const std::string& input, bool active);
 
 }  // namespace otf::calibrate

@@ -56,13 +56,16 @@ const char* const usage_text =
     "      -> bulk_escape_velocity_um_s, height_offset_um, rms_residual_um_s\n"
     "  psd TRACE --sample-rate-hz F --radius-um R --temperature-c T [--units um|nm|V]\n"
     "         [--detector diode|none|camera] [--diode-frequency-hz FD] [--diode-alpha A]\n"
-    "         [--camera-exposure-s E] [--viscosity-pa-s ETA] [--height-um H]\n"
+    "         [--camera-exposure-s E] [--noise-floor fit|none] [--viscosity-pa-s ETA]\n"
+    "         [--height-um H]\n"
     "         [--fit-min-hz A] [--fit-max-hz B] [--block-length N]\n"
     "         [--hydrodynamic [--bead-density-kg-m3 RHO]] [--plot OUT.png]\n"
     "      power-spectrum (passive) and equipartition calibration of a detector trace.\n"
     "      Columns: x_um (x_nm, x_V with --units) and optionally y_um, whose keys start\n"
     "      with y_. The detector is the photodiode's filter (fitted, or fixed by FD and A)\n"
     "      for volts, the camera's exposure blur when E is given, none otherwise.\n"
+    "      --noise-floor fit adds a fitted white floor (a camera's localisation noise;\n"
+    "      the default with a camera, none otherwise).\n"
     "      ETA defaults to water at T. --hydrodynamic fits the frequency-dependent drag\n"
     "      and inertia of a bead in bulk (RHO default 1050). --plot draws the spectrum,\n"
     "      the fit, the fitted band and the normalised residuals.\n"
@@ -70,6 +73,7 @@ const char* const usage_text =
     "         per_V, force_sensitivity_pN_per_V, diffusion_V2_per_s; in um/nm\n"
     "         diffusion_um2_per_s, diffusion_expected_um2_per_s; (each with _err)\n"
     "         equipartition_stiffness_pN_per_um, diode_frequency_hz, diode_alpha,\n"
+    "         noise_floor_um2_per_hz (V2 in volts),\n"
     "         chi2_per_dof, backing_percent, blocks, points_fitted, fit_min_hz,\n"
     "         fit_max_hz, detector, units, viscosity_pa_s, warnings\n"
     "  active TRACE --sample-rate-hz F --radius-um R --temperature-c T [psd's options]\n"
@@ -89,6 +93,17 @@ const char* const usage_text =
     "      um/s, Z um (20 R) above the glass; vision follows the bead at F frames/s (50)\n"
     "      until it is lost; the samples (written to RAMPS.csv) are fitted as by escape.\n"
     "      -> the keys of escape\n"
+    "  run-active [--stage sim:] [--camera sim:] --radius-um R --temperature-c T\n"
+    "      [--height-um H] [--drive-frequency-hz FD] [--drive-amplitude-um A]\n"
+    "      [--max-velocity-um-s VMAX] [--seconds S] [--frame-rate-hz F] [--seed N]\n"
+    "      [--csv TRACE.csv] [--fit-min-hz A] [--fit-max-hz B] [--block-length N]\n"
+    "      [--viscosity-pa-s ETA] [--noise-floor fit|none] [--plot OUT.png]\n"
+    "      an active calibration on the simulated rig: the stage oscillates along x at FD\n"
+    "      (8) Hz with amplitude A (0.5) um, its peak speed within VMAX (50) um/s, with\n"
+    "      the bead H um (20 R) above the glass; vision follows it at F frames/s (250) for\n"
+    "      S (40) s; the trace and the stage's position (written to TRACE.csv, columns\n"
+    "      x_um, stage_um) are fitted as by active, with the camera's exposure.\n"
+    "      -> the keys of active\n"
     "\n"
     "TRACE, RAMPS.csv, ESCAPES.csv: delimited text (comma, tab, semicolon or spaces; a\n"
     "header, matched without case, or none: then --column N picks the trace's column),\n"
@@ -184,7 +199,7 @@ std::vector<std::string> with_readers(std::vector<std::string> options) {
 const std::vector<std::string> psd_options = with_readers(
     {"sample-rate-hz", "radius-um", "temperature-c", "height-um", "camera-exposure-s", "fit-min-hz",
      "fit-max-hz", "block-length", "bead-density-kg-m3", "plot", "units", "detector",
-     "diode-frequency-hz", "diode-alpha", "viscosity-pa-s"});
+     "diode-frequency-hz", "diode-alpha", "viscosity-pa-s", "noise-floor"});
 
 std::vector<std::string> active_options() {
     std::vector<std::string> options = psd_options;
@@ -215,11 +230,18 @@ const Command commands[] = {
       "governor-probability", "plot"},
      {},
      nullptr, nullptr, true},
+    {"run-active",
+     {"stage", "camera", "radius-um", "temperature-c", "height-um", "drive-frequency-hz", "drive-amplitude-um",
+      "max-velocity-um-s", "seconds", "frame-rate-hz", "seed", "csv", "fit-min-hz", "fit-max-hz", "block-length",
+      "viscosity-pa-s", "noise-floor", "plot"},
+     {},
+     nullptr, nullptr, true},
 };
 
 #ifdef OTF_CALIBRATE_RIG
 otf::cli::Report measure(const std::string& name, const Args& args) {
     if (name == "run") return otf::calibrate::run(args);
+    if (name == "run-active") return otf::calibrate::run_active(args);
     throw std::logic_error("no rig command '" + name + "'");
 }
 #else

@@ -88,6 +88,11 @@ otf_psd_options options_of(const cli::Args& args, const Units& units, const std:
         o.diode_alpha = args.number_in("diode-alpha", 0.0, 0.0, 1.0);
         o.diode_alpha_fixed = 1;
     }
+    // A camera's positions carry the localisation noise of each frame, white: fitted as a
+    // floor by default there (physics.md section 6), on request elsewhere.
+    const std::string floor = args.text("noise-floor", o.detector == OTF_PSD_DETECTOR_CAMERA ? "fit" : "none");
+    if (floor != "fit" && floor != "none") throw UsageError("--noise-floor takes fit or none, not '" + floor + "'");
+    o.noise_floor = floor == "fit" ? 1 : 0;
     return o;
 }
 
@@ -99,12 +104,15 @@ std::vector<cli::ColumnSpec> trace_columns(const Units& units, bool with_stage) 
     return columns;
 }
 
+// The library's least block count (psd.cpp), as a usage error that names what would work.
 void check_blocks(const otf_psd_options& o, std::size_t count) {
-    if (o.block_length != 0 && count / o.block_length < 8)
+    constexpr std::size_t least = 4;
+    if (o.block_length != 0 && count / o.block_length < least)
         throw UsageError("--block-length " + std::to_string(o.block_length) + " leaves " +
-                         std::to_string(count / o.block_length) + " blocks of this " + std::to_string(count) +
-                         "-sample trace, and the fit averages at least 8: use --block-length " +
-                         std::to_string(std::max<std::size_t>(count / 8, 64)) + " or less");
+                         std::to_string(count / o.block_length) + " block" +
+                         (count / o.block_length == 1 ? "" : "s") + " of this " + std::to_string(count) +
+                         "-sample trace, and the fit averages at least 4: use --block-length " +
+                         std::to_string(std::max<std::size_t>(count / least, 64)) + " or less");
 }
 
 // The fit quality's plain words: refusals (not a calibration) and warnings.
@@ -134,7 +142,7 @@ void judge(const otf_psd_result& r, const std::string& axis, bool volts, cli::Re
                                   " % from Einstein's: check the radius, temperature, viscosity, height and unit");
 }
 
-std::vector<Row> rows_of(const otf_psd_result& r, const std::string& axis) {
+std::vector<Row> rows_of(const otf_psd_result& r, const otf_psd_options& o, const std::string& axis) {
     const std::string p = axis == "x" ? "" : axis + "_";
     const std::string on = axis == "x" ? "" : " (" + axis + ")";
     std::vector<Row> rows = {
@@ -181,6 +189,14 @@ std::vector<Row> rows_of(const otf_psd_result& r, const std::string& axis) {
             {p + "diode_frequency_err_hz", "  standard error (0: fixed)", "Hz", r.diode_frequency_err_hz},
             {p + "diode_alpha", "diode alpha" + on, "", r.diode_alpha},
             {p + "diode_alpha_err", "  standard error (0: fixed)", "", r.diode_alpha_err},
+        });
+    }
+    if (o.noise_floor == 1) {
+        const std::string unit = r.units == OTF_PSD_UNITS_VOLTS ? "V2" : "um2";
+        const std::string shown = r.units == OTF_PSD_UNITS_VOLTS ? "V^2/Hz" : "um^2/Hz";
+        rows.insert(rows.end(), {
+            {p + "noise_floor_" + unit + "_per_hz", "white noise floor" + on, shown, r.noise_floor_per_hz},
+            {p + "noise_floor_err_" + unit + "_per_hz", "  standard error", shown, r.noise_floor_err_per_hz},
         });
     }
     rows.insert(rows.end(), {
@@ -267,21 +283,36 @@ void save(Plots& plots, const cli::Args& args, const otf_psd_options& o, const U
     cli::save_plots(args.text("plot", ""), {plots.spectrum, plots.residuals}, 1);
 }
 
-cli::Report calibrate(const cli::Args& args, const std::string& input, bool active) {
-    const std::string command = active ? "active" : "psd";
-    const Units units = units_of(args);
-    const otf_psd_options o = options_of(args, units, command);
-    const double rate = args.number("sample-rate-hz", command);
+// What psd and active take from the command line, checked before any file is read.
+struct Setup {
+    Units units;
+    otf_psd_options options;
+    double rate;
     otf_psd_drive drive;
-    cli::check(otf_psd_drive_init(&drive, sizeof drive));
+};
+
+Setup setup_of(const cli::Args& args, bool active) {
+    const std::string command = active ? "active" : "psd";
+    Setup s{units_of(args), {}, 0, {}};
+    s.options = options_of(args, s.units, command);
+    s.rate = args.number("sample-rate-hz", command);
+    cli::check(otf_psd_drive_init(&s.drive, sizeof s.drive));
     if (active) {
-        drive.frequency_hz = args.number("drive-frequency-hz", 0.0);
-        drive.amplitude_um = args.number("drive-amplitude-um", 0.0);
-        if ((args.has("drive-frequency-hz") && !(drive.frequency_hz > 0 && drive.frequency_hz < 0.5 * rate)) ||
-            (args.has("drive-amplitude-um") && !(drive.amplitude_um > 0)))
+        s.drive.frequency_hz = args.number("drive-frequency-hz", 0.0);
+        s.drive.amplitude_um = args.number("drive-amplitude-um", 0.0);
+        if ((args.has("drive-frequency-hz") && !(s.drive.frequency_hz > 0 && s.drive.frequency_hz < 0.5 * s.rate)) ||
+            (args.has("drive-amplitude-um") && !(s.drive.amplitude_um > 0)))
             throw UsageError("--drive-frequency-hz takes a frequency below Nyquist, --drive-amplitude-um a positive amplitude");
     }
-    const cli::Table table = cli::Table::read(input, cli::table_request(args, trace_columns(units, active)));
+    return s;
+}
+
+cli::Report fit_table(const cli::Args& args, const Setup& setup, const cli::Table& table, const std::string& input,
+                      bool active) {
+    const Units& units = setup.units;
+    const otf_psd_options& o = setup.options;
+    const double rate = setup.rate;
+    const otf_psd_drive& drive = setup.drive;
     if (active && !table.has("stage_um") && !(drive.frequency_hz > 0 && drive.amplitude_um > 0))
         throw UsageError("active needs the stage's drive: a stage_um column in " + input +
                          ", or both --drive-frequency-hz and --drive-amplitude-um");
@@ -307,7 +338,7 @@ cli::Report calibrate(const cli::Args& args, const std::string& input, bool acti
         else
             cli::check(otf_psd_calibrate(&r, &o, x.data(), x.size(), rate));
         report.rows[2].value = r.viscosity_pa_s;
-        const std::vector<Row> rows = rows_of(r, axis);
+        const std::vector<Row> rows = rows_of(r, o, axis);
         report.rows.insert(report.rows.end(), rows.begin(), rows.end());
         judge(r, axis, units.code == OTF_PSD_UNITS_VOLTS, report);
         if (args.has("plot")) add_to_plot(plots, axis, o, x, rate, r);
@@ -316,7 +347,17 @@ cli::Report calibrate(const cli::Args& args, const std::string& input, bool acti
     return report;
 }
 
+cli::Report calibrate(const cli::Args& args, const std::string& input, bool active) {
+    const Setup setup = setup_of(args, active);
+    const cli::Table table = cli::Table::read(input, cli::table_request(args, trace_columns(setup.units, active)));
+    return fit_table(args, setup, table, input, active);
+}
+
 }  // namespace
+
+cli::Report calibrate_table(const cli::Args& args, const cli::Table& table, const std::string& input, bool active) {
+    return fit_table(args, setup_of(args, active), table, input, active);
+}
 
 cli::Report psd(const cli::Args& args, const std::string& input) { return calibrate(args, input, false); }
 cli::Report active(const cli::Args& args, const std::string& input) { return calibrate(args, input, true); }

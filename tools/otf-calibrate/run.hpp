@@ -1,4 +1,4 @@
-// otf-calibrate run: a whole escape-force calibration on the simulated rig.
+// otf-calibrate run and run-active: whole calibrations on the simulated rig.
 #pragma once
 
 #include "cli/cli.hpp"
@@ -6,5 +6,7 @@
 namespace otf::calibrate {
 
 cli::Report run(const cli::Args& args);
+// otf-calibrate run-active: an active calibration recorded on the simulated rig.
+cli::Report run_active(const cli::Args& args);
 
 }  // namespace otf::calibrate

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/constants.hpp"
+
 namespace otf::calibration {
 
 double normal_quantile(double p) {
@@ -9,7 +11,7 @@ double normal_quantile(double p) {
     double z = std::log(p / (1.0 - p)) / 1.702;
     for (int i = 0; i < 60; ++i) {
         const double cdf = 0.5 * std::erfc(-z / std::sqrt(2.0));
-        const double pdf = std::exp(-0.5 * z * z) / std::sqrt(2.0 * 3.14159265358979323846);
+        const double pdf = std::exp(-0.5 * z * z) / std::sqrt(2.0 * constants::pi);
         if (!(pdf > 0.0)) break;
         const double step = (cdf - p) / pdf;
         z -= step;

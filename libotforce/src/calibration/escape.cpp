@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 
 #include "calibration/distributions.hpp"
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "fit/minimize.hpp"
 #include "physics/hydrodynamics.hpp"
@@ -17,7 +18,7 @@ namespace otf::calibration {
 
 namespace {
 
-constexpr double pi = 3.14159265358979323846;
+using constants::pi;
 
 // One ramp's escape: the speed lies in (low, high]; `censored` ramps held up to `low`.
 struct RampEscape {
@@ -82,9 +83,9 @@ otf_escape_options escape_defaults() {
     o.confidence = 0.95;
     o.safety_margin = 0.0;
     o.governor_escape_probability = 0.01;
-    o.display_force_cap_N = 2.0;
-    o.stylus_mm_per_sample_um = 1000.0 / 600.0;
-    o.max_stable_damping_Ns_per_mm = 0.005;
+    o.display_force_cap_N = constants::force_max_N;
+    o.stylus_mm_per_sample_um = 1.0 / constants::sample_um_per_haptic_mm;
+    o.max_stable_damping_Ns_per_mm = constants::omni_max_damping_N_s_per_mm;
     return o;
 }
 

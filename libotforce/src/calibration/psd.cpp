@@ -13,6 +13,7 @@
 #include <Eigen/Dense>
 #include <fftw3.h>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "fit/minimize.hpp"
 #include "fit/quality.hpp"
@@ -23,7 +24,7 @@ namespace otf::calibration {
 
 namespace {
 
-constexpr double pi = 3.14159265358979323846;
+using constants::pi;
 
 // One real-to-complex FFTW plan of length n with its buffers. FFTW's planner is not
 // thread-safe (execution is), so planning and destroying take one lock; FFTW_ESTIMATE
@@ -37,7 +38,7 @@ public:
             throw std::bad_alloc();
         }
         const std::lock_guard<std::mutex> lock(planner());
-        plan_ = fftw_plan_dft_r2c_1d(static_cast<int>(n), in_, out_, FFTW_ESTIMATE);
+        plan_ = fftw_plan_dft_r2c_1d(static_cast<int>(n), in_, out_, FFTW_ESTIMATE | FFTW_PRESERVE_INPUT);
         if (plan_ == nullptr) {
             release();
             throw Error(OTF_E_INTERNAL, "FFTW could not plan a transform of " + std::to_string(n));
@@ -47,10 +48,16 @@ public:
     RealTransform(const RealTransform&) = delete;
     RealTransform& operator=(const RealTransform&) = delete;
 
-    // The transform of n samples starting at x; valid until the next run().
+    // The transform of n samples starting at x; valid until the next run(). Input of the
+    // plan's alignment is transformed where it lies (an r2c plan leaves its input intact),
+    // other input is copied into the plan's own buffer first.
     const fftw_complex* run(const double* x) {
-        std::copy(x, x + n_, in_);
-        fftw_execute(plan_);
+        if (fftw_alignment_of(const_cast<double*>(x)) == fftw_alignment_of(in_)) {
+            fftw_execute_dft_r2c(plan_, const_cast<double*>(x), out_);
+        } else {
+            std::copy(x, x + n_, in_);
+            fftw_execute(plan_);
+        }
         return out_;
     }
 
@@ -125,6 +132,8 @@ void validate(const otf_psd_options& o, double sample_rate_hz) {
             throw Error(OTF_E_DOMAIN, "diode_alpha is " + number(o.diode_alpha) + "; it must lie in [0, 1]");
     }
     require_non_negative("viscosity_pa_s", o.viscosity_pa_s);
+    if (o.noise_floor != 0 && o.noise_floor != 1)
+        throw Error(OTF_E_INVALID_ARG, "noise_floor is " + std::to_string(o.noise_floor) + "; it must be 0 or 1");
     if (o.hydrodynamic == 1) {
         require_positive("bead_density_kg_m3", o.bead_density_kg_m3);
         require_positive("fluid_density_kg_m3", o.fluid_density_kg_m3);
@@ -134,14 +143,17 @@ void validate(const otf_psd_options& o, double sample_rate_hz) {
     }
 }
 
-constexpr std::size_t min_block_length = 64, min_blocks = 8;
+// Four blocks at the least: the likelihood of gamma-distributed averages holds for any
+// count, but fewer than four leave each spectral point almost as noisy as one periodogram.
+constexpr std::size_t min_block_length = 64, min_blocks = 4;
 
-// The longest power of two that still leaves 32 blocks to average (8 at the least), up to
+// The longest power of two that still leaves 32 blocks to average (4 at the least), up to
 // 65536 samples: finer frequency steps than fs / 65536 resolve nothing a trap has.
 std::size_t auto_block_length(std::size_t count) {
     if (count / min_block_length < min_blocks)
         throw Error(OTF_E_DOMAIN, "count is " + std::to_string(count) +
-                                      "; a power-spectrum calibration needs at least 512 samples");
+                                      "; a power-spectrum calibration needs at least " +
+                                      std::to_string(min_blocks * min_block_length) + " samples");
     std::size_t length = min_block_length;
     while (length * 2 <= count / 32 && length < 65536) length *= 2;
     return length;
@@ -152,7 +164,7 @@ void check_block_length(std::size_t length, std::size_t count) {
         throw Error(OTF_E_DOMAIN, "block_length " + std::to_string(length) + " with " +
                                       std::to_string(count) +
                                       " samples: blocks need at least 64 samples and the trace at "
-                                      "least 8 blocks, so block_length may be at most " +
+                                      "least 4 blocks, so block_length may be at most " +
                                       std::to_string(count / min_blocks));
 }
 
@@ -163,33 +175,20 @@ double viscosity_of(const otf_psd_options& o) {
     return o.viscosity_pa_s > 0.0 ? o.viscosity_pa_s : physics::water_viscosity_pa_s(o.temperature_c);
 }
 
-Spectrum periodogram(const double* x, std::size_t count, std::size_t block_length,
-                     double sample_rate_hz, double power_scale) {
-    Spectrum s;
-    s.block_length = block_length;
-    s.block_count = count / block_length;
-    const std::size_t n = block_length, bins = n / 2 - 1;
-    s.power.assign(bins, 0.0);
-    RealTransform fft(n);
-    // Periodogram dt/N |X_k|^2 per block: a two-sided density whose sum over all k times
-    // fs/N is the block's variance. The block mean only reaches k = 0, which is not used.
-    const double norm = power_scale / (sample_rate_hz * static_cast<double>(n) * s.block_count);
-    for (std::size_t b = 0; b < s.block_count; ++b) {
-        const fftw_complex* transform = fft.run(x + b * n);
-        for (std::size_t k = 1; k <= bins; ++k)
-            s.power[k - 1] +=
-                (transform[k][0] * transform[k][0] + transform[k][1] * transform[k][1]) * norm;
-    }
-    s.frequency_hz.resize(bins);
-    for (std::size_t k = 1; k <= bins; ++k)
-        s.frequency_hz[k - 1] = static_cast<double>(k) * sample_rate_hz / static_cast<double>(n);
-    return s;
+Eigen::Map<const Eigen::ArrayXd> as_array(const double* x, std::size_t count) {
+    return Eigen::Map<const Eigen::ArrayXd>(x, static_cast<Eigen::Index>(count));
 }
 
-void require_finite_trace(const char* name, const double* x, std::size_t count) {
+void require_finite_trace(const char* name, const double* x, std::size_t count,
+                          std::size_t offset = 0) {
+    // x - x is 0 for every finite x and NaN for an infinity or a NaN: one vectorised pass,
+    // and the search for the culprit only when there is one.
+    const auto trace = as_array(x, count);
+    if (std::isfinite((trace - trace).sum())) return;
     for (std::size_t i = 0; i < count; ++i)
         if (!std::isfinite(x[i]))
-            throw Error(OTF_E_INVALID_ARG, std::string(name) + "[" + std::to_string(i) + "] is not finite");
+            throw Error(OTF_E_INVALID_ARG, std::string(name) + "[" + std::to_string(offset + i) +
+                                               "] is not finite");
 }
 
 // Variance and lag-1 correlation of the trace (in the fit's unit): the fit's start.
@@ -197,41 +196,127 @@ struct TraceMoments {
     double variance, lag1_correlation;
 };
 
-TraceMoments moments(const double* x, std::size_t count, double scale) {
-    double mean = 0;
-    for (std::size_t i = 0; i < count; ++i) mean += x[i] / static_cast<double>(count);
-    double var = 0, lag1 = 0;
-    for (std::size_t i = 0; i < count; ++i) {
-        const double d = x[i] - mean;
-        var += d * d;
-        if (i + 1 < count) lag1 += d * (x[i + 1] - mean);
+// The trace's finiteness and the sums behind its moments, gathered chunk by chunk while
+// each chunk is in cache for its transform: one pass over the trace in all. The sums are
+// taken about the first sample, so an offset costs no precision.
+class TraceSums {
+public:
+    TraceSums(const char* name, const double* x, std::size_t count)
+        : name_(name), x_(x), count_(count) {}
+
+    // The next n samples, continuing the last call's.
+    void add(const double* chunk, std::size_t n) {
+        if (n == 0) return;
+        if (added_ == 0) shift_ = chunk[0];
+        const auto y = as_array(chunk, n) - shift_;
+        const Eigen::Index m = static_cast<Eigen::Index>(n);
+        const double squares = y.square().sum();
+        // Finite unless a sample is infinite or NaN (or so large that it overflows).
+        if (!std::isfinite(squares)) require_finite_trace(name_, chunk, n, added_);
+        sum_ += y.sum();
+        sum2_ += squares;
+        lag_ += (y.head(m - 1) * y.tail(m - 1)).sum() + (added_ > 0 ? last_ * (chunk[0] - shift_) : 0.0);
+        last_ = chunk[n - 1] - shift_;
+        added_ += n;
     }
-    // Values like 1e-300 that differ have a variance that underflows: they are not
-    // constant, but no spectrum of them can be computed (the periodogram underflows too).
-    if (!(var > 0.0) || !std::isnormal(var)) {
-        const auto [lo, hi] = std::minmax_element(x, x + count);
-        throw Error(OTF_E_DOMAIN, *lo == *hi ? "the trace is constant; there is no spectrum to fit"
-                                             : "the trace's variance underflows double precision "
-                                               "(its values differ by about 1e-154 or less); "
-                                               "rescale it");
+
+    // About the mean u of y = x - x_0 (y_0 = 0): sum (y - u)^2 = S2 - u S1 and
+    // sum (y_i - u)(y_i+1 - u) = L - u (2 S1 - y_last) + (N - 1) u^2.
+    TraceMoments moments(double scale) const {
+        const double n = static_cast<double>(added_), mean = sum_ / n;
+        const double var = sum2_ - mean * sum_;
+        const double lag1 = lag_ - mean * (2.0 * sum_ - last_) + (n - 1.0) * mean * mean;
+        // Values like 1e-300 that differ have a variance that underflows: they are not
+        // constant, but no spectrum of them can be computed (the periodogram underflows too).
+        if (!(var > 0.0) || !std::isnormal(var)) {
+            const auto [lo, hi] = std::minmax_element(x_, x_ + count_);
+            throw Error(OTF_E_DOMAIN, *lo == *hi ? "the trace is constant; there is no spectrum to fit"
+                                                 : "the trace's variance underflows double precision "
+                                                   "(its values differ by about 1e-154 or less); "
+                                                   "rescale it");
+        }
+        return {var / (n - 1.0) * scale * scale, lag1 / var};
     }
-    return {var / static_cast<double>(count - 1) * scale * scale, lag1 / var};
+
+private:
+    const char* name_;
+    const double* x_;
+    std::size_t count_, added_ = 0;
+    double shift_ = 0, sum_ = 0, sum2_ = 0, lag_ = 0, last_ = 0;
+};
+
+// The averaged periodogram of x; sums receives every sample, the last
+// count % block_length as well.
+Spectrum periodogram(const double* x, std::size_t count, std::size_t block_length,
+                     double sample_rate_hz, double power_scale, TraceSums* sums) {
+    Spectrum s;
+    s.block_length = block_length;
+    s.block_count = count / block_length;
+    const std::size_t n = block_length, bins = n / 2 - 1;
+    // The squares of the real and the imaginary parts of bins 1 .. n/2 - 1, summed over
+    // the blocks as one contiguous array, and paired up at the end.
+    const Eigen::Index parts = static_cast<Eigen::Index>(2 * bins);
+    Eigen::ArrayXd squares = Eigen::ArrayXd::Zero(parts);
+    RealTransform fft(n);
+    for (std::size_t b = 0; b < s.block_count; ++b) {
+        sums->add(x + b * n, n);
+        const fftw_complex* transform = fft.run(x + b * n);
+        squares += Eigen::Map<const Eigen::ArrayXd>(&transform[1][0], parts).square();
+    }
+    const Eigen::Map<const Eigen::ArrayXXd> re_im(squares.data(), 2, static_cast<Eigen::Index>(bins));
+    const Eigen::ArrayXd power = re_im.colwise().sum().transpose();
+    sums->add(x + s.block_count * n, count - s.block_count * n);
+    // Periodogram dt/N |X_k|^2 per block: a two-sided density whose sum over all k times
+    // fs/N is the block's variance. The block mean only reaches k = 0, which is not used.
+    const double norm = power_scale / (sample_rate_hz * static_cast<double>(n) * s.block_count);
+    s.power.resize(bins);
+    Eigen::Map<Eigen::ArrayXd>(s.power.data(), static_cast<Eigen::Index>(bins)) = power * norm;
+    s.frequency_hz.resize(bins);
+    for (std::size_t k = 1; k <= bins; ++k)
+        s.frequency_hz[k - 1] = static_cast<double>(k) * sample_rate_hz / static_cast<double>(n);
+    return s;
 }
 
-// Which parameters the fit varies: q = (ln f_c, ln D[, ln f_diode][, alpha]).
+// Which parameters the fit varies: q = (ln f_c, ln D[, ln f_diode][, alpha][, floor]),
+// the floor in units of noise_scale (a power of the band), so that it is of order one and
+// 0 (no floor) lies inside its bounds, where the fit and its errors are regular.
 struct Layout {
-    bool diode_hz = false, alpha = false;
-    int size() const { return 2 + (diode_hz ? 1 : 0) + (alpha ? 1 : 0); }
+    bool diode_hz = false, alpha = false, noise = false;
+    double noise_scale = 1;
+    int size() const { return 2 + (diode_hz ? 1 : 0) + (alpha ? 1 : 0) + (noise ? 1 : 0); }
     int diode_index() const { return 2; }
     int alpha_index() const { return diode_hz ? 3 : 2; }
+    int noise_index() const { return size() - 1; }
     PsdParameters unpack(const std::vector<double>& q, PsdParameters fixed) const {
         fixed.corner_hz = std::exp(q[0]);
         fixed.diffusion = std::exp(q[1]);
         if (diode_hz) fixed.diode_hz = std::exp(q[diode_index()]);
         if (alpha) fixed.alpha = q[alpha_index()];
+        if (noise) fixed.noise = q[noise_index()] * noise_scale;
         return fixed;
     }
 };
+
+// The layout of o's model; the floor's scale is the band's smallest power.
+Layout layout_of(const otf_psd_options& o, const std::vector<double>& band_power) {
+    Layout layout;
+    layout.diode_hz = o.detector == OTF_PSD_DETECTOR_DIODE && !(o.diode_frequency_hz > 0.0);
+    layout.alpha = o.detector == OTF_PSD_DETECTOR_DIODE && o.diode_alpha_fixed == 0;
+    layout.noise = o.noise_floor == 1;
+    layout.noise_scale = *std::min_element(band_power.begin(), band_power.end());
+    return layout;
+}
+
+// The floor's start and bounds in noise_scale units: half the band's smallest power, and
+// from minus that to ten times it. A floor a little below zero is what a trace without
+// one gives half the time; a bound at zero would make such fits fail to converge.
+void add_noise(const Layout& layout, std::vector<double>& start, fit::Bounds* bounds) {
+    if (!layout.noise) return;
+    start.push_back(0.5);
+    if (bounds == nullptr) return;
+    bounds->lower.push_back(-0.5);
+    bounds->upper.push_back(10.0);
+}
 
 struct BandFit {
     PsdParameters p;
@@ -242,30 +327,26 @@ struct BandFit {
 
 // The negative log-likelihood of block-averaged periodogram values, which are
 // gamma-distributed with shape M around the model: -ln L = M sum [ln P(f) + P_obs / P(f)]
-// + const, here up to a constant as M sum [ln r_k + 1 / r_k] with r_k = P(f_k) / P_obs(f_k):
-// r stays near 1, so the logarithm is taken of products of 32 ratios (well inside double
-// range) instead of point by point - the inner loop is a multiply and a divide per point.
+// + const, here up to a constant as M sum [ln r_k + 1 / r_k] with r_k = P(f_k) / P_obs(f_k),
+// in Eigen's vectorised arithmetic. r stays near 1, so the logarithm is taken of products
+// of runs of 32 ratios (well inside double range) instead of point by point. A model that
+// is not positive and finite everywhere has the value +inf.
 class Likelihood {
 public:
     Likelihood(const SpectrumModel& model, const Layout& layout, const PsdParameters& fixed,
                const std::vector<double>& p_obs, double shape)
-        : model_(model), layout_(layout), fixed_(fixed), shape_(shape), inverse_(p_obs.size()) {
-        for (std::size_t k = 0; k < p_obs.size(); ++k) inverse_[k] = 1.0 / p_obs[k];
-    }
+        : model_(model), layout_(layout), fixed_(fixed), shape_(shape),
+          inverse_(as_array(p_obs.data(), p_obs.size()).inverse()) {}
     double operator()(const std::vector<double>& q) const {
         model_.evaluate(layout_.unpack(q, fixed_), power_);
-        double log_sum = 0, inverse_sum = 0, product = 1;
-        for (std::size_t k = 0; k < inverse_.size(); ++k) {
-            const double r = power_[k] * inverse_[k];
-            if (!(r > 0.0) || !std::isfinite(r)) return std::numeric_limits<double>::infinity();
-            product *= r;
-            inverse_sum += 1.0 / r;
-            if ((k & 31) == 31) {
-                log_sum += std::log(product);
-                product = 1;
-            }
-        }
-        return shape_ * (log_sum + std::log(product) + inverse_sum);
+        ratio_ = as_array(power_.data(), power_.size()) * inverse_;
+        if (!(ratio_.minCoeff() > 0.0)) return std::numeric_limits<double>::infinity();
+        const Eigen::Index runs = ratio_.size() / 32, rest = ratio_.size() - 32 * runs;
+        const double log_sum =
+            Eigen::Map<const Eigen::ArrayXXd>(ratio_.data(), 32, runs).colwise().prod().log().sum() +
+            std::log(ratio_.tail(rest).prod());
+        const double value = shape_ * (log_sum + ratio_.inverse().sum());
+        return std::isfinite(value) ? value : std::numeric_limits<double>::infinity();
     }
 
 private:
@@ -273,8 +354,9 @@ private:
     const Layout& layout_;
     const PsdParameters& fixed_;
     double shape_;
-    std::vector<double> inverse_;
+    Eigen::ArrayXd inverse_;
     mutable std::vector<double> power_;
+    mutable Eigen::ArrayXd ratio_;
 };
 
 // A coarse copy of a band for the fit's first stage: the means of runs of `width`
@@ -319,11 +401,15 @@ BandFit fit_band(const SpectrumModel& model, const Layout& layout, const PsdPara
             if (m.value < best.value) best = std::move(m);
         }
     }
-    best = fit::minimize(std::cref(nll), best.x, bounds, 1e-7, 4000);
+    // The photodiode's parameters can lie in a flat valley (a filter the data barely
+    // sees): the polish stops where a step gains less than 1e-6 in -ln L, a millionth of
+    // a standard error's worth, instead of chasing them along it.
+    best = fit::minimize(std::cref(nll), best.x, bounds, 1e-7, 4000, starts.size() > 1 ? 1e-6 : 0.0);
     BandFit out;
     out.p = layout.unpack(best.x, fixed);
     const int n = layout.size();
-    std::vector<std::vector<double>> gradient(static_cast<std::size_t>(n));
+    // d ln P / dq_i by central differences, one column per parameter.
+    Eigen::MatrixXd gradient(static_cast<Eigen::Index>(p_obs.size()), n);
     const double h = 1e-5;
     std::vector<double> up, down;
     for (int i = 0; i < n; ++i) {
@@ -332,17 +418,10 @@ BandFit fit_band(const SpectrumModel& model, const Layout& layout, const PsdPara
         model.evaluate(layout.unpack(q, fixed), up);
         q[i] -= 2 * h;
         model.evaluate(layout.unpack(q, fixed), down);
-        std::vector<double>& g = gradient[static_cast<std::size_t>(i)];
-        g.resize(p_obs.size());
-        for (std::size_t k = 0; k < p_obs.size(); ++k)
-            g[k] = (std::log(up[k]) - std::log(down[k])) / (2 * h);
+        gradient.col(i) = (as_array(up.data(), up.size()) / as_array(down.data(), down.size()))
+                              .log().matrix() / (2 * h);
     }
-    Eigen::MatrixXd info = Eigen::MatrixXd::Zero(n, n);
-    for (std::size_t k = 0; k < p_obs.size(); ++k) {
-        Eigen::VectorXd g(n);
-        for (int i = 0; i < n; ++i) g(i) = gradient[static_cast<std::size_t>(i)][k];
-        info += blocks * g * g.transpose();
-    }
+    const Eigen::MatrixXd info = blocks * gradient.transpose() * gradient;
     Eigen::VectorXd se;
     const bool have_errors = fit::standard_errors(se, out.covariance, info);
     if (!have_errors)
@@ -396,13 +475,16 @@ BandFit fit_thermal(const otf_psd_options& o, const Band& band, double blocks,
     if (o.detector == OTF_PSD_DETECTOR_DIODE) plain_options.detector = OTF_PSD_DETECTOR_NONE;
     const SpectrumModel plain(plain_options, sample_rate_hz, band.f);
     PsdParameters fixed;
-    BandFit first = fit_band(plain, Layout{}, fixed, band.p, blocks,
-                             {{std::log(fc0), std::log(d0)}}, plain_bounds);
+    const Layout layout = layout_of(o, band.p);
+    Layout plain_layout;
+    plain_layout.noise = layout.noise;
+    plain_layout.noise_scale = layout.noise_scale;
+    std::vector<double> plain_start = {std::log(fc0), std::log(d0)};
+    fit::Bounds bounds_with_noise = plain_bounds;
+    add_noise(plain_layout, plain_start, &bounds_with_noise);
+    BandFit first = fit_band(plain, plain_layout, fixed, band.p, blocks, {plain_start}, bounds_with_noise);
     if (o.detector != OTF_PSD_DETECTOR_DIODE) return first;
 
-    Layout layout;
-    layout.diode_hz = !(o.diode_frequency_hz > 0.0);
-    layout.alpha = o.diode_alpha_fixed == 0;
     fixed.diode_hz = o.diode_frequency_hz;
     fixed.alpha = o.diode_alpha;
     const SpectrumModel diode(o, sample_rate_hz, band.f);
@@ -420,28 +502,38 @@ BandFit fit_thermal(const otf_psd_options& o, const Band& band, double blocks,
         bounds.lower.push_back(0.0);
         bounds.upper.push_back(1.0);
     }
+    std::vector<double> unused;
+    add_noise(layout, unused, &bounds);
     std::vector<std::vector<double>> starts;
     for (double diode_start : {0.5 * top, 2.0 * top}) {
         std::vector<double> q = {std::log(first.p.corner_hz), std::log(first.p.diffusion)};
         if (layout.diode_hz) q.push_back(std::log(std::min(diode_start, 0.9 * sample_rate_hz)));
         if (layout.alpha) q.push_back(0.4);
+        if (layout.noise) q.push_back(first.p.noise / layout.noise_scale);
         starts.push_back(q);
         if (!layout.diode_hz) break;  // one start suffices with f_diode fixed
     }
     return fit_band(diode, layout, fixed, band.p, blocks, starts, bounds, &coarse_model, &coarse);
 }
 
-// The trace's variance as the bead moved: a photodiode's filter hides part of it, restored
-// by the ratio of the unfiltered to the filtered model's power summed over the spectrum.
+// The trace's thermal variance as the bead moved: a fitted white floor (its variance is
+// the density times f_s) and `drive_variance` (an active calibration's spike, as
+// measured) are taken out, and what a photodiode's filter or a camera's exposure average
+// hides is restored by the ratio of the unfiltered to the filtered model's power summed
+// over the spectrum.
 double restored_variance(const otf_psd_options& o, const BandFit& fit, const Spectrum& s,
-                         double sample_rate_hz, const TraceMoments& m) {
-    if (o.detector != OTF_PSD_DETECTOR_DIODE) return m.variance;
+                         double sample_rate_hz, const TraceMoments& m, double drive_variance = 0.0) {
+    const double variance = m.variance - drive_variance - fit.p.noise * sample_rate_hz;
+    if (o.detector != OTF_PSD_DETECTOR_DIODE && !(o.camera_exposure_s > 0.0)) return variance;
     otf_psd_options unfiltered_options = o;
     unfiltered_options.detector = OTF_PSD_DETECTOR_NONE;
+    unfiltered_options.camera_exposure_s = 0.0;
+    PsdParameters bead = fit.p;
+    bead.noise = 0.0;
     std::vector<double> filtered, unfiltered;
-    SpectrumModel(o, sample_rate_hz, s.frequency_hz).evaluate(fit.p, filtered);
-    SpectrumModel(unfiltered_options, sample_rate_hz, s.frequency_hz).evaluate(fit.p, unfiltered);
-    return m.variance * std::accumulate(unfiltered.begin(), unfiltered.end(), 0.0) /
+    SpectrumModel(o, sample_rate_hz, s.frequency_hz).evaluate(bead, filtered);
+    SpectrumModel(unfiltered_options, sample_rate_hz, s.frequency_hz).evaluate(bead, unfiltered);
+    return variance * std::accumulate(unfiltered.begin(), unfiltered.end(), 0.0) /
            std::accumulate(filtered.begin(), filtered.end(), 0.0);
 }
 
@@ -450,8 +542,7 @@ double restored_variance(const otf_psd_options& o, const BandFit& fit, const Spe
 otf_psd_result describe(const otf_psd_options& o, const BandFit& fit, const Band& band,
                         const Spectrum& s, double sample_rate_hz, const TraceMoments& m,
                         std::size_t count) {
-    const Layout layout{o.detector == OTF_PSD_DETECTOR_DIODE && !(o.diode_frequency_hz > 0.0),
-                        o.detector == OTF_PSD_DETECTOR_DIODE && o.diode_alpha_fixed == 0};
+    const Layout layout = layout_of(o, band.p);
     auto sd = [&](int i) { return std::sqrt(fit.covariance(i, i)); };
     const double viscosity = viscosity_of(o);
     const double kT = trap::thermal_energy_pN_um(o.temperature_c);
@@ -479,6 +570,10 @@ otf_psd_result describe(const otf_psd_options& o, const BandFit& fit, const Band
         r.diode_frequency_err_hz = layout.diode_hz ? fit.p.diode_hz * sd(layout.diode_index()) : 0.0;
         r.diode_alpha = fit.p.alpha;
         r.diode_alpha_err = layout.alpha ? sd(layout.alpha_index()) : 0.0;
+    }
+    if (layout.noise) {
+        r.noise_floor_per_hz = fit.p.noise;
+        r.noise_floor_err_per_hz = layout.noise_scale * sd(layout.noise_index());
     }
     // Equipartition (physics.md section 6): kappa = kT / <x^2>. The sample variance of an
     // AR(1) series with coefficient c has relative variance (2 / N) (1 + c^2) / (1 - c^2).
@@ -550,8 +645,8 @@ otf_psd_options psd_defaults() {
     return o;
 }
 
-const std::array<FieldSpan, 17>& psd_option_fields() {
-    static const std::array<FieldSpan, 17> table = {
+const std::array<FieldSpan, 18>& psd_option_fields() {
+    static const std::array<FieldSpan, 18> table = {
         OTF_FIELD(otf_psd_options, struct_size),      OTF_FIELD(otf_psd_options, radius_um),
         OTF_FIELD(otf_psd_options, temperature_c),    OTF_FIELD(otf_psd_options, height_um),
         OTF_FIELD(otf_psd_options, camera_exposure_s), OTF_FIELD(otf_psd_options, fit_min_hz),
@@ -560,12 +655,12 @@ const std::array<FieldSpan, 17>& psd_option_fields() {
         OTF_FIELD(otf_psd_options, fluid_density_kg_m3), OTF_FIELD(otf_psd_options, detector),
         OTF_FIELD(otf_psd_options, diode_frequency_hz), OTF_FIELD(otf_psd_options, diode_alpha),
         OTF_FIELD(otf_psd_options, diode_alpha_fixed), OTF_FIELD(otf_psd_options, units),
-        OTF_FIELD(otf_psd_options, viscosity_pa_s)};
+        OTF_FIELD(otf_psd_options, viscosity_pa_s), OTF_FIELD(otf_psd_options, noise_floor)};
     return table;
 }
 
-const std::array<FieldSpan, 39>& psd_result_fields() {
-    static const std::array<FieldSpan, 39> table = {
+const std::array<FieldSpan, 41>& psd_result_fields() {
+    static const std::array<FieldSpan, 41> table = {
         OTF_FIELD(otf_psd_result, struct_size),
         OTF_FIELD(otf_psd_result, converged),
         OTF_FIELD(otf_psd_result, block_count),
@@ -604,7 +699,9 @@ const std::array<FieldSpan, 39>& psd_result_fields() {
         OTF_FIELD(otf_psd_result, drive_frequency_hz),
         OTF_FIELD(otf_psd_result, drive_amplitude_um),
         OTF_FIELD(otf_psd_result, drive_power),
-        OTF_FIELD(otf_psd_result, drive_power_expected_um2)};
+        OTF_FIELD(otf_psd_result, drive_power_expected_um2),
+        OTF_FIELD(otf_psd_result, noise_floor_per_hz),
+        OTF_FIELD(otf_psd_result, noise_floor_err_per_hz)};
     return table;
 }
 
@@ -621,23 +718,34 @@ const std::array<FieldSpan, 3>& drive_fields() {
     return table;
 }
 
-Spectrum averaged_spectrum(const otf_psd_options& o, const double* x, std::size_t count,
-                           double sample_rate_hz) {
+namespace {
+
+// The averaged spectrum of a checked trace and, in the same pass, its sums.
+Spectrum spectrum_with_sums(const otf_psd_options& o, const double* x, std::size_t count,
+                            double sample_rate_hz, TraceSums* sums) {
     validate(o, sample_rate_hz);
-    require_finite_trace("x_um", x, count);
     std::size_t length = o.block_length;
     if (length == 0) length = auto_block_length(count);
     else check_block_length(length, count);
     const double scale = unit_scale(o);
-    return periodogram(x, count, length, sample_rate_hz, scale * scale);
+    return periodogram(x, count, length, sample_rate_hz, scale * scale, sums);
+}
+
+}  // namespace
+
+Spectrum averaged_spectrum(const otf_psd_options& o, const double* x, std::size_t count,
+                           double sample_rate_hz) {
+    TraceSums sums("x_um", x, count);
+    return spectrum_with_sums(o, x, count, sample_rate_hz, &sums);
 }
 
 otf_psd_result calibrate_psd(const otf_psd_options& o, const double* x, std::size_t count,
                              double sample_rate_hz, Spectrum* spectrum_out,
                              PsdParameters* parameters_out) {
-    Spectrum s = averaged_spectrum(o, x, count, sample_rate_hz);
+    TraceSums sums("x_um", x, count);
+    Spectrum s = spectrum_with_sums(o, x, count, sample_rate_hz, &sums);
     const Band band = select_band(s, o, sample_rate_hz, {});
-    const TraceMoments m = moments(x, count, unit_scale(o));
+    const TraceMoments m = sums.moments(unit_scale(o));
     const double df = sample_rate_hz / static_cast<double>(s.block_length);
     const BandFit fit = fit_thermal(o, band, static_cast<double>(s.block_count), m, sample_rate_hz, df);
     otf_psd_result r = describe(o, fit, band, s, sample_rate_hz, m, count);
@@ -766,7 +874,8 @@ otf_psd_result calibrate_psd_active(const otf_psd_options& o, const otf_psd_driv
     const std::size_t length = drive_block_length(drive_hz, sample_rate_hz, preferred, count, o.block_length != 0);
     check_block_length(length, count);
     const double scale = unit_scale(o);
-    const Spectrum s = periodogram(signal, count, length, sample_rate_hz, scale * scale);
+    TraceSums sums("signal", signal, count);
+    const Spectrum s = periodogram(signal, count, length, sample_rate_hz, scale * scale, &sums);
     const double df = sample_rate_hz / static_cast<double>(length);
     const std::size_t drive_bin = static_cast<std::size_t>(std::llround(drive_hz / df)) - 1;
     if (drive_bin >= s.power.size())
@@ -775,7 +884,7 @@ otf_psd_result calibrate_psd_active(const otf_psd_options& o, const otf_psd_driv
     std::vector<std::size_t> excluded = {drive_bin, drive_bin + 1};
     if (drive_bin > 0) excluded.push_back(drive_bin - 1);
     const Band band = select_band(s, o, sample_rate_hz, excluded);
-    const TraceMoments m = moments(signal, count, scale);
+    const TraceMoments m = sums.moments(scale);
     const BandFit fit = fit_thermal(o, band, static_cast<double>(s.block_count), m, sample_rate_hz, df);
     otf_psd_result r = describe(o, fit, band, s, sample_rate_hz, m, count);
 
@@ -828,8 +937,7 @@ otf_psd_result calibrate_psd_active(const otf_psd_options& o, const otf_psd_driv
         r.force_sensitivity_pN_per_V * std::sqrt(std::max(var_ln_kappa + var_ln_rd, 0.0));
     // Equipartition on the thermal part of the variance: the drive's W_ex is taken out.
     const double relative_err = r.equipartition_stiffness_err_pN_per_um / r.equipartition_stiffness_pN_per_um;
-    const double thermal_variance = restored_variance(o, fit, s, sample_rate_hz, m) -
-                                    r.drive_power / at_drive.detector_gain(fit.p, f_bin);
+    const double thermal_variance = restored_variance(o, fit, s, sample_rate_hz, m, r.drive_power);
     r.equipartition_stiffness_pN_per_um =
         thermal_variance > 0.0 ? kT / (rd * rd * thermal_variance) : 0.0;
     r.equipartition_stiffness_err_pN_per_um = relative_err * r.equipartition_stiffness_pN_per_um;

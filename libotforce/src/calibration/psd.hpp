@@ -13,8 +13,8 @@
 namespace otf::calibration {
 
 otf_psd_options psd_defaults();
-const std::array<FieldSpan, 17>& psd_option_fields();
-const std::array<FieldSpan, 39>& psd_result_fields();
+const std::array<FieldSpan, 18>& psd_option_fields();
+const std::array<FieldSpan, 41>& psd_result_fields();
 otf_psd_drive drive_defaults();
 const std::array<FieldSpan, 3>& drive_fields();
 

@@ -41,7 +41,8 @@ struct OuSpectrum {
         zero_lag = scale * blur_variance_factor(x);
         lagged = 2.0 * scale * blur_covariance_factor(x);
     }
-    double at(double cos_theta) const {
+    // At every frequency at once, as an Eigen expression (vectorised).
+    auto at(const Eigen::ArrayXd& cos_theta) const {
         return zero_lag + lagged * (c * cos_theta - c * c) / (1.0 - 2.0 * c * cos_theta + c * c);
     }
     double c, zero_lag, lagged;
@@ -73,7 +74,7 @@ struct DiodeSpectrum {
     static double separated(double corner_hz, double diode_hz) {
         return std::fabs(diode_hz / corner_hz - 1.0) < 1e-6 ? diode_hz * (1.0 + 2e-6) : diode_hz;
     }
-    double at(double cos_theta) const {
+    auto at(const Eigen::ArrayXd& cos_theta) const {
         return weight_bead * bead.at(cos_theta) + weight_filter * filter.at(cos_theta);
     }
     OuSpectrum bead, filter;
@@ -86,7 +87,9 @@ SpectrumModel::SpectrumModel(const otf_psd_options& o, double sample_rate_hz,
                              std::vector<double> frequency_hz)
     : detector_(o.detector), sample_rate_hz_(sample_rate_hz), exposure_s_(o.camera_exposure_s),
       hydrodynamic_(o.hydrodynamic == 1) {
-    for (double f : frequency_hz) cos_theta_.push_back(std::cos(2.0 * pi * f / sample_rate_hz));
+    cos_theta_.resize(static_cast<Eigen::Index>(frequency_hz.size()));
+    for (std::size_t k = 0; k < frequency_hz.size(); ++k)
+        cos_theta_[static_cast<Eigen::Index>(k)] = std::cos(2.0 * pi * frequency_hz[k] / sample_rate_hz);
     if (!hydrodynamic_) return;
     // Berg-Sorensen and Flyvbjerg (2004), eq. 28, for a sphere in bulk:
     //   P(f) = D / (2 pi^2) (1 + w) / ((f_c - f w - f^2 / f_m)^2 + (f + f w)^2),
@@ -139,29 +142,27 @@ SpectrumModel::SpectrumModel(const otf_psd_options& o, double sample_rate_hz,
 }
 
 void SpectrumModel::evaluate(const PsdParameters& p, std::vector<double>& power) const {
-    power.resize(cos_theta_.size());
+    const std::size_t count = static_cast<std::size_t>(cos_theta_.size());
+    power.resize(count);
     const bool diode = detector_ == OTF_PSD_DETECTOR_DIODE;
     if (!hydrodynamic_) {
-        if (diode) {
-            const DiodeSpectrum model(p, sample_rate_hz_);
-            for (std::size_t k = 0; k < cos_theta_.size(); ++k) power[k] = model.at(cos_theta_[k]);
-        } else {
-            const OuSpectrum model(p.corner_hz, p.diffusion, sample_rate_hz_, exposure_s_);
-            for (std::size_t k = 0; k < cos_theta_.size(); ++k) power[k] = model.at(cos_theta_[k]);
-        }
+        Eigen::Map<Eigen::ArrayXd> out(power.data(), cos_theta_.size());
+        if (diode) out = DiodeSpectrum(p, sample_rate_hz_).at(cos_theta_);
+        else out = OuSpectrum(p.corner_hz, p.diffusion, sample_rate_hz_, exposure_s_).at(cos_theta_);
+        out += p.noise;  // white in the samples: no filter, no exposure, no aliasing to sum
         return;
     }
     const double scale = p.diffusion / (2.0 * pi * pi);
     const double alpha2 = diode ? p.alpha * p.alpha : 1.0;
     const double fd2 = p.diode_hz * p.diode_hz;
-    for (std::size_t k = 0; k < cos_theta_.size(); ++k) {
+    for (std::size_t k = 0; k < count; ++k) {
         double sum = diode ? alpha2 * tail_[k] + (1.0 - alpha2) * fd2 * tail_over_f2_[k] : tail_[k];
         for (std::size_t i = k * terms_; i < (k + 1) * terms_; ++i) {
             const double a = p.corner_hz - g_[i];
             const double term = numerator_[i] / (a * a + h_[i] * h_[i]);
             sum += diode ? term * diode_gain(image_f2_[i], p.diode_hz, p.alpha) : term;
         }
-        power[k] = scale * sum;
+        power[k] = scale * sum + p.noise;
     }
 }
 

@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "otforce/calibration.h"
 
 namespace otf::calibration {
@@ -17,6 +19,7 @@ struct PsdParameters {
     double diffusion = 0;  // in the trace's unit^2 / s
     double diode_hz = 0;
     double alpha = 1;
+    double noise = 0;      // the white floor, in the trace's unit^2 / Hz (two-sided)
 };
 
 // The model at fixed frequencies. The frequency-only parts are computed once, so a fit
@@ -34,7 +37,7 @@ private:
     int detector_;
     double sample_rate_hz_, exposure_s_;
     bool hydrodynamic_;
-    std::vector<double> cos_theta_;
+    Eigen::ArrayXd cos_theta_;
     // Hydrodynamic images f + n fs, |n| <= near: numerator, the two parts of the
     // denominator (f_c - g)^2 + h^2 and the image's frequency squared (for the diode);
     // the far images' sums are fc-independent (tail, and tail over f^2 for the diode).

@@ -33,7 +33,7 @@ double trampoline(unsigned n, const double* x, double* gradient, void* data) {
 }  // namespace
 
 Minimum minimize(const Objective& objective, std::vector<double> x0, const Bounds& bounds,
-                 double xtol_rel, int max_evaluations) {
+                 double xtol_rel, int max_evaluations, double ftol_abs) {
     const unsigned n = static_cast<unsigned>(x0.size());
     // BOBYQA needs at least two dimensions; a one-parameter problem uses Sbplx.
     const nlopt_algorithm algorithm = n >= 2 ? NLOPT_LN_BOBYQA : NLOPT_LN_SBPLX;
@@ -47,6 +47,7 @@ Minimum minimize(const Objective& objective, std::vector<double> x0, const Bound
     nlopt_set_xtol_rel(opt.get(), xtol_rel);
     nlopt_set_xtol_abs1(opt.get(), xtol_rel * 1e-3);  // parameters that sit near zero
     nlopt_set_ftol_rel(opt.get(), 1e-15);
+    if (ftol_abs > 0.0) nlopt_set_ftol_abs(opt.get(), ftol_abs);
     nlopt_set_maxeval(opt.get(), max_evaluations);
     for (unsigned i = 0; i < n; ++i) {  // start strictly inside the box
         if (x0[i] < bounds.lower[i]) x0[i] = bounds.lower[i];

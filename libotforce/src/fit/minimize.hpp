@@ -28,8 +28,11 @@ using Objective = std::function<double(const std::vector<double>&)>;
 // Derivative-free local minimisation (NLopt's BOBYQA) from x0 within bounds, to a
 // relative parameter tolerance xtol_rel. The objective must return a finite value;
 // a non-finite value is treated as +huge so the optimiser backs away from it.
+// ftol_abs > 0 also stops once a step improves the objective by less than it: for a
+// negative log-likelihood, a change far below 1/2 (one standard error) is no information,
+// and a parameter the data cannot pin down is then not chased along its flat valley.
 Minimum minimize(const Objective& objective, std::vector<double> x0, const Bounds& bounds,
-                 double xtol_rel, int max_evaluations);
+                 double xtol_rel, int max_evaluations, double ftol_abs = 0.0);
 
 // Central-difference Hessian of f at x with relative steps; used for the Fisher
 // information of likelihood fits (inverse Hessian of the negative log-likelihood).
