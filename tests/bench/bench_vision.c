@@ -2,7 +2,8 @@
  * 8-10 px, 8 of them in touching pairs (or, with --crowd N, N spheres in touching clusters),
  * rendered by the library's synthetic camera in a given image model at a given SNR;
  * detection timed on one thread, and scored against the truth and the Cramer-Rao bound.
- * Prints one JSON object. With --write DIR it also writes each frame as a 16-bit PGM and
+ * Prints one JSON object: ms_per_frame is the calling thread's CPU time per detection,
+ * ms_per_frame_all_threads the whole process's (OpenCV's worker threads included). With --write DIR it also writes each frame as a 16-bit PGM and
  * its truth as CSV, for tests/bench/compare_peers.py to run the reference localisers on
  * the same frames.
  * usage: bench_vision [--snr S] [--frames N] [--repeat N] [--seed N] [--size PX] [--write DIR]
@@ -14,12 +15,14 @@
  *   --model: bright-disc (default), dark-disc, dark-ring, bright-ring or dome.
  *   --radius R: spheres of radius R +- 10 % instead of 8-10 px (crowds).
  * bench_vision --render times the synthetic camera on the simulated rig's frame (384 x 384,
- * the default specimen); bench_vision --roi times one bead in a 64 x 64 region. */
+ * the default specimen); bench_vision --roi times one trapped bead in a 64 x 64 region of
+ * interest, detected afresh and followed (otf_vision_detect_roi). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
 
 #include "otf_models.h"
+#include "synthetic.h"
 
 #define MAX_SPHERES 2048
 
@@ -27,6 +30,14 @@
 static double now_s(void) {
     struct timespec t;
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* CPU time of every thread of the process: OpenCV runs some passes (the connected
+ * components) on its worker threads too, which the thread's time leaves out. */
+static double process_s(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
@@ -88,41 +99,71 @@ static int bench_render(int frames) {
     return 0;
 }
 
-/* One bead in a 64 x 64 region of interest (otf-calibrate run's camera), detected repeatedly,
- * with the default radius range (2-40 px) or the rig's bead's (5-15 px). */
+/* One trapped bead in a 64 x 64 region of interest (the camera ROI of the measured-force
+ * loop, issue 19), moving as a trapped bead does (an AR(1) walk about the beam, 0.3 px
+ * per frame), detected two ways in the same run: otf_vision_detect on each frame (the
+ * baseline) and otf_vision_detect_roi with single_sphere (followed from frame to frame).
+ * Each is scored against the rendered truth. With the default radius range (2-40 px) or
+ * the rig's bead's (5-15 px). */
 static int bench_roi(int frames, int rig_range) {
-    static uint16_t frame[64 * 64];
-    otf_sphere s = otf_scene_sphere(32.2, 31.7, 8.75, OTF_SPHERE_MOBILE);
+    enum { SIZE = 64, MODES = 2 };
+    static uint16_t frame[SIZE * SIZE];
+    otf_sphere s = otf_scene_sphere(32.2, 31.7, 8.75, OTF_SPHERE_MOBILE), got;
     otf_render_options o;
     otf_vision_options vo;
-    otf_vision *vision = NULL;
-    double t0, total = 0;
-    size_t count = 0, found = 0;
-    int i;
+    otf_vision_roi roi;
+    otf_vision *vision[MODES] = {NULL, NULL};
+    otf_test_rng rng = {7};
+    double total[MODES] = {0, 0}, se[MODES] = {0, 0};
+    size_t found[MODES] = {0, 0}, count = 0;
+    int i, m;
     otf_render_options_init(&o, sizeof o);
     otf_vision_options_init(&vo, sizeof vo);
+    otf_vision_roi_init(&roi, sizeof roi);
+    roi.single_sphere = 1;
     if (rig_range) {
         vo.min_radius_px = 5;
         vo.max_radius_px = 15;
     }
-    if (otf_vision_new(&vision, &vo) != OTF_OK) return 1;
+    for (m = 0; m < MODES; ++m)
+        if (otf_vision_new(&vision[m], &vo) != OTF_OK) return 1;
     for (i = 0; i < frames; ++i) {
+        s.x_px = 32.2 + 0.8 * (s.x_px - 32.2) + 0.3 * otf_test_normal(&rng);
+        s.y_px = 31.7 + 0.8 * (s.y_px - 31.7) + 0.3 * otf_test_normal(&rng);
         o.seed = (uint64_t)i + 1;
-        otf_vision_render(frame, sizeof frame, 64, 64, 128, &o, &s, 1, sizeof s);
-        t0 = now_s();
-        otf_vision_detect(&count, vision, frame, 64, 64, 128, OTF_PIXEL_GRAY16);
-        total += now_s() - t0;
-        found += count == 1;
+        otf_vision_render(frame, sizeof frame, SIZE, SIZE, 2 * SIZE, &o, &s, 1, sizeof s);
+        for (m = 0; m < MODES; ++m) {
+            double t0 = now_s();
+            int status = m == 0 ? otf_vision_detect(&count, vision[m], frame, SIZE, SIZE, 2 * SIZE, OTF_PIXEL_GRAY16)
+                                : otf_vision_detect_roi(&count, vision[m], frame, SIZE, SIZE, 2 * SIZE,
+                                                        OTF_PIXEL_GRAY16, &roi);
+            total[m] += now_s() - t0;
+            if (status != OTF_OK) {
+                fprintf(stderr, "bench_vision: %s\n", otf_last_error());
+                return 1;
+            }
+            if (count != 1 || otf_vision_spheres(&got, 1, vision[m], sizeof got) != OTF_OK) continue;
+            ++found[m];
+            se[m] += pow(got.x_px - s.x_px, 2) + pow(got.y_px - s.y_px, 2);
+        }
     }
-    printf("{\"roi\": {\"size_px\": 64, \"radius_range_px\": \"%s\", \"frames\": %d, \"found_share\": %.4f, "
-           "\"us_per_frame\": %.1f, \"target_us\": 200}}\n", rig_range ? "5-15" : "2-40", frames,
-           (double)found / frames, 1e6 * total / frames);
-    otf_vision_free(vision);
+    {
+        otf_render_options one = o;
+        printf("{\"roi\": {\"size_px\": %d, \"radius_range_px\": \"%s\", \"frames\": %d, \"target_us\": 200, "
+               "\"crb_px\": %.4f, \"detect\": {\"us_per_frame\": %.1f, \"found_share\": %.4f, \"centre_rms_px\": %.4f}, "
+               "\"detect_roi_single_sphere\": {\"us_per_frame\": %.1f, \"found_share\": %.4f, \"centre_rms_px\": %.4f}, "
+               "\"speedup\": %.2f}}\n",
+               SIZE, rig_range ? "5-15" : "2-40", frames, otf_model_crb_px(&one, 8.75), 1e6 * total[0] / frames,
+               (double)found[0] / frames, sqrt(se[0] / (2.0 * (double)(found[0] ? found[0] : 1))),
+               1e6 * total[1] / frames, (double)found[1] / frames,
+               sqrt(se[1] / (2.0 * (double)(found[1] ? found[1] : 1))), total[0] / total[1]);
+    }
+    for (m = 0; m < MODES; ++m) otf_vision_free(vision[m]);
     return 0;
 }
 
 int main(int argc, char **argv) {
-    double snr = 20.0, total_s = 0.0, hot_fraction = 0.0, radius = 0.0;
+    double snr = 20.0, total_s = 0.0, total_process_s = 0.0, hot_fraction = 0.0, radius = 0.0;
     int frames = 5, seed = 1, repeat = 1, i, f, rep, model = OTF_MODEL_BRIGHT_DISC, bits = 16;
     int32_t size = 1024;
     size_t crowd = 0, cluster = 1;
@@ -170,7 +211,7 @@ int main(int argc, char **argv) {
     for (f = 0; f < frames; ++f) {
         otf_test_rng rng = {(uint64_t)seed * 1000 + (uint64_t)f};
         size_t n, count = 0, k;
-        double t0;
+        double t0, p0;
         if (crowd > 0)
             n = otf_crowd_make(truth, &rng, size, size, crowd, cluster, radius > 0 ? 0.9 * radius : 8,
                                radius > 0 ? 1.1 * radius : 10, 6.0);
@@ -190,6 +231,7 @@ int main(int argc, char **argv) {
         }
         if (dir != NULL) write_frame(dir, f, pixels, size, truth, n, crowd > 0 && cluster > 1);
         t0 = now_s();
+        p0 = process_s();
         for (rep = 1; rep < repeat; ++rep)
             otf_vision_detect(&count, vision, bits == 8 ? (const void *)pixels8 : (const void *)pixels, size,
                               size, (size_t)size * (size_t)(bits / 8), bits == 8 ? OTF_PIXEL_GRAY8 : OTF_PIXEL_GRAY16);
@@ -201,6 +243,7 @@ int main(int argc, char **argv) {
             return 1;
         }
         total_s += now_s() - t0;
+        total_process_s += process_s() - p0;
         otf_scene_match(match, truth, n, found, count);
         n_truth += n;
         n_found += count;
@@ -233,7 +276,7 @@ int main(int argc, char **argv) {
            "\"spheres\": %zu, \"recall\": %.4f, \"precision\": %.4f, "
            "\"centre_rms_isolated_px\": %.4f, \"centre_rms_touching_px\": %.4f, \"crb_isolated_px\": %.4f, "
            "\"radius_rms_px\": %.4f, \"mean_sigma_px\": %.4f, \"classification\": %.4f, "
-           "\"ms_per_frame\": %.2f}\n",
+           "\"ms_per_frame\": %.2f, \"ms_per_frame_all_threads\": %.2f}\n",
            model, bits, snr, hot_fraction, frames, (int)size, n_truth, (double)n_matched / (double)n_truth,
            n_found ? (double)n_matched / (double)n_found : 0.0,
            sqrt(se_iso / (2.0 * (double)(n_iso ? n_iso : 1))),
@@ -241,7 +284,7 @@ int main(int argc, char **argv) {
            sqrt(se_r / (double)(n_matched ? n_matched : 1)),
            sigma_sum / (double)(n_sigma ? n_sigma : 1),
            (double)n_class_ok / (double)(n_matched ? n_matched : 1),
-           1000.0 * total_s / (frames * repeat));
+           1000.0 * total_s / (frames * repeat), 1000.0 * total_process_s / (frames * repeat));
     otf_vision_free(vision);
     free(pixels);
     free(pixels8);

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 
 #include "otf_models.h"
+#include "synthetic.h"
 
 #define SIDE 256
 #define MAX_FOUND 64
@@ -806,6 +807,141 @@ START_TEST(every_model_renders_its_integral) {
 }
 END_TEST
 
+static void region_refused(otf_vision *vision, const uint16_t *frame, const otf_vision_roi *roi, int status,
+                           const char *message) {
+    size_t count = 42;
+    OTF_ASSERT_FAILS(otf_vision_detect_roi(&count, vision, frame, SIDE, SIDE, SIDE * 2, 16, roi), status, message);
+    ck_assert_uint_eq(count, 42);
+}
+
+/* A region of a frame gives the spheres inside it, in the frame's coordinates; a NULL
+ * region is the whole frame. */
+START_TEST(regions_of_a_frame) {
+    static uint16_t frame[SIDE * SIDE];
+    otf_sphere scene[2], whole[MAX_FOUND], part[MAX_FOUND];
+    otf_vision *vision = NULL;
+    otf_vision_roi roi;
+    otf_render_options o = render_options(20, 5);
+    size_t cw, cp, k;
+    scene[0] = otf_scene_sphere(60.4, 70.2, 9, OTF_SPHERE_MOBILE);
+    scene[1] = otf_scene_sphere(180.7, 170.9, 8.5, OTF_SPHERE_MOBILE);
+    render(frame, &o, scene, 2);
+    OTF_ASSERT_OK(otf_vision_new(&vision, NULL));
+    cw = detect16(whole, vision, frame);
+    ck_assert_uint_eq(cw, 2);
+    OTF_ASSERT_OK(otf_vision_detect_roi(&cp, vision, frame, SIDE, SIDE, SIDE * 2, OTF_PIXEL_GRAY16, NULL));
+    OTF_ASSERT_OK(otf_vision_spheres(part, MAX_FOUND, vision, sizeof(otf_sphere)));
+    ck_assert_uint_eq(cp, 2);
+    for (k = 0; k < 2; ++k) ck_assert_double_eq(part[k].x_px, whole[k].x_px);
+    OTF_ASSERT_OK(otf_vision_roi_init(&roi, sizeof roi));
+    roi.x = 130;
+    roi.y = 120;
+    roi.width = 100;
+    OTF_ASSERT_OK(otf_vision_detect_roi(&cp, vision, frame, SIDE, SIDE, SIDE * 2, OTF_PIXEL_GRAY16, &roi));
+    ck_assert_uint_eq(cp, 1);
+    OTF_ASSERT_OK(otf_vision_spheres(part, MAX_FOUND, vision, sizeof(otf_sphere)));
+    ck_assert_double_eq_tol(part[0].x_px, scene[1].x_px, 0.1);
+    ck_assert_double_eq_tol(part[0].y_px, scene[1].y_px, 0.1);
+    ck_assert_double_eq_tol(part[0].x_px, whole[1].x_px, 0.02);
+    ck_assert_double_eq_tol(part[0].x_um, 0.2 * part[0].x_px, 1e-12);
+    ck_assert_int_eq(part[0].flags & OTF_SPHERE_AT_EDGE, 0);
+    /* a region that cuts the sphere says so */
+    roi.x = 0;
+    roi.y = 0;
+    roi.width = 64;
+    roi.height = 70;
+    OTF_ASSERT_OK(otf_vision_detect_roi(&cp, vision, frame, SIDE, SIDE, SIDE * 2, OTF_PIXEL_GRAY16, &roi));
+    OTF_ASSERT_OK(otf_vision_spheres(part, MAX_FOUND, vision, sizeof(otf_sphere)));
+    for (k = 0; k < cp; ++k) ck_assert_int_ne(part[k].flags & OTF_SPHERE_AT_EDGE, 0);
+    /* bad regions */
+    roi.x = 200;
+    region_refused(vision, frame, &roi, OTF_E_INVALID_ARG, "inside the 256 x 256 frame");
+    roi.x = -1;
+    region_refused(vision, frame, &roi, OTF_E_INVALID_ARG, "inside");
+    roi.x = 0;
+    roi.single_sphere = 2;
+    region_refused(vision, frame, &roi, OTF_E_INVALID_ARG, "single_sphere");
+    roi.single_sphere = 0;
+    roi.reserved0 = 1;
+    region_refused(vision, frame, &roi, OTF_E_INVALID_ARG, "reserved0");
+    roi.reserved0 = 0;
+    roi.struct_size = 6;
+    region_refused(vision, frame, &roi, OTF_E_STRUCT_SIZE, "struct_size");
+    OTF_ASSERT_FAILS(otf_vision_detect_roi(NULL, vision, frame, SIDE, SIDE, SIDE * 2, 16, NULL), OTF_E_NULL, "out_count");
+    OTF_ASSERT_FAILS(otf_vision_roi_init(NULL, sizeof roi), OTF_E_NULL, "roi");
+    otf_vision_free(vision);
+}
+END_TEST
+
+/* A trapped bead followed in a 64 x 64 region of interest from frame to frame is as
+ * accurate as a fresh detection of every frame, in every image model; it is found again
+ * after a jump, after a frame without it, and in a region of another size. */
+START_TEST(a_bead_followed_in_its_region) {
+    enum { ROI = 64, FRAMES = 120 };
+    static const int models[] = {OTF_MODEL_BRIGHT_DISC, OTF_MODEL_DARK_DISC, OTF_MODEL_DARK_RING,
+                                 OTF_MODEL_BRIGHT_RING, OTF_MODEL_DOME};
+    const int model = models[_i];
+    const int ring = model == OTF_MODEL_DARK_RING || model == OTF_MODEL_BRIGHT_RING;
+    static uint16_t frame[ROI * ROI];
+    otf_sphere s = otf_scene_sphere(32.2, 31.7, 8.75, OTF_SPHERE_MOBILE), got;
+    otf_vision *fresh = NULL, *followed = NULL;
+    otf_vision_roi roi;
+    otf_render_options o = render_options(20, 1);
+    otf_test_rng rng = {11};
+    double se_fresh = 0, se_followed = 0, crb;
+    size_t count;
+    int i;
+    o.model = model;
+    if (model != OTF_MODEL_BRIGHT_DISC && model != OTF_MODEL_DOME) o.background_e = 4000;
+    OTF_ASSERT_OK(otf_vision_new(&fresh, NULL));
+    OTF_ASSERT_OK(otf_vision_new(&followed, NULL));
+    OTF_ASSERT_OK(otf_vision_roi_init(&roi, sizeof roi));
+    roi.single_sphere = 1;
+    for (i = 0; i < FRAMES; ++i) {
+        s.x_px = 32.2 + 0.8 * (s.x_px - 32.2) + 0.3 * otf_test_normal(&rng);
+        s.y_px = 31.7 + 0.8 * (s.y_px - 31.7) + 0.3 * otf_test_normal(&rng);
+        if (i == 60) s.x_px += 12; /* a jump: the bead is found afresh */
+        o.seed = (uint64_t)i + 1;
+        OTF_ASSERT_OK(otf_vision_render(frame, sizeof frame, ROI, ROI, 2 * ROI, &o, &s, 1, sizeof s));
+        OTF_ASSERT_OK(otf_vision_detect(&count, fresh, frame, ROI, ROI, 2 * ROI, OTF_PIXEL_GRAY16));
+        ck_assert_uint_eq(count, 1);
+        OTF_ASSERT_OK(otf_vision_spheres(&got, 1, fresh, sizeof got));
+        se_fresh += pow(got.x_px - s.x_px, 2) + pow(got.y_px - s.y_px, 2);
+        OTF_ASSERT_OK(otf_vision_detect_roi(&count, followed, frame, ROI, ROI, 2 * ROI, OTF_PIXEL_GRAY16, &roi));
+        ck_assert_uint_eq(count, 1);
+        OTF_ASSERT_OK(otf_vision_spheres(&got, 1, followed, sizeof got));
+        ck_assert_double_eq_tol(got.x_px, s.x_px, 0.15);
+        ck_assert_double_eq_tol(got.y_px, s.y_px, 0.15);
+        ck_assert_int_eq(got.model, model);
+        ck_assert_double_eq_tol(got.radius_px, 8.75, ring ? 0.3 : 0.2);
+        se_followed += pow(got.x_px - s.x_px, 2) + pow(got.y_px - s.y_px, 2);
+        if (i == 60) s.x_px -= 12;
+    }
+    crb = otf_model_crb_px(&o, 8.75);
+    ck_assert_double_le(sqrt(se_followed / (2.0 * FRAMES)), (ring ? 1.6 : 1.5) * crb);
+    ck_assert_double_le(sqrt(se_followed / (2.0 * FRAMES)), 1.1 * sqrt(se_fresh / (2.0 * FRAMES)));
+    /* a frame without the bead gives none, and the next one finds it */
+    o.seed = 999;
+    OTF_ASSERT_OK(otf_vision_render(frame, sizeof frame, ROI, ROI, 2 * ROI, &o, &s, 0, sizeof s));
+    OTF_ASSERT_OK(otf_vision_detect_roi(&count, followed, frame, ROI, ROI, 2 * ROI, OTF_PIXEL_GRAY16, &roi));
+    ck_assert_uint_eq(count, 0);
+    OTF_ASSERT_OK(otf_vision_render(frame, sizeof frame, ROI, ROI, 2 * ROI, &o, &s, 1, sizeof s));
+    OTF_ASSERT_OK(otf_vision_detect_roi(&count, followed, frame, ROI, ROI, 2 * ROI, OTF_PIXEL_GRAY16, &roi));
+    ck_assert_uint_eq(count, 1);
+    /* a smaller region of the same frame is a new region */
+    roi.x = 8;
+    roi.y = 8;
+    roi.width = 48;
+    roi.height = 48;
+    OTF_ASSERT_OK(otf_vision_detect_roi(&count, followed, frame, ROI, ROI, 2 * ROI, OTF_PIXEL_GRAY16, &roi));
+    ck_assert_uint_eq(count, 1);
+    OTF_ASSERT_OK(otf_vision_spheres(&got, 1, followed, sizeof got));
+    ck_assert_double_eq_tol(got.x_px, s.x_px, 0.15);
+    otf_vision_free(fresh);
+    otf_vision_free(followed);
+}
+END_TEST
+
 int main(void) {
     Suite *suite = suite_create("vision");
     TCase *render_case = tcase_create("renderer");
@@ -829,6 +965,8 @@ int main(void) {
     tcase_add_test(accuracy, crowded_field_of_600_beads);
     tcase_add_test(accuracy, uncertainties_are_honest);
     tcase_add_test(accuracy, small_beads_with_the_defaults);
+    tcase_add_test(accuracy, regions_of_a_frame);
+    tcase_add_loop_test(accuracy, a_bead_followed_in_its_region, 0, 5);
     tcase_add_test(classes, kinds_only_for_separated_classes);
     tcase_add_test(render_case, every_model_renders_its_integral);
     tcase_add_test(classes, classification_from_intensity);

@@ -22,6 +22,11 @@ class VisionOptions(Structure):
                 ("contrast", c_int32), ("reserved1", c_int32)]
 
 
+class VisionRoi(Structure):
+    _fields_ = [("struct_size", c_uint32), ("x", c_int32), ("y", c_int32), ("width", c_int32),
+                ("height", c_int32), ("single_sphere", c_int32), ("reserved0", c_int32)]
+
+
 class SphereStruct(Structure):
     _fields_ = [("struct_size", c_uint32), ("id", c_int32), ("kind", c_int32), ("neighbours", c_int32),
                 ("x_px", c_double), ("y_px", c_double), ("radius_px", c_double), ("x_um", c_double),
@@ -92,6 +97,9 @@ declare_all([
     ("otf_vision_new", c_int, [POINTER(VisionPtr), POINTER(VisionOptions)]),
     ("otf_vision_get_options", c_int, [POINTER(VisionOptions), VisionPtr]),
     ("otf_vision_detect", c_int, [POINTER(c_size_t), VisionPtr, c_void_p, c_int32, c_int32, c_size_t, c_int32]),
+    ("otf_vision_roi_init", c_int, [POINTER(VisionRoi), c_uint32]),
+    ("otf_vision_detect_roi", c_int, [POINTER(c_size_t), VisionPtr, c_void_p, c_int32, c_int32, c_size_t, c_int32,
+                                      POINTER(VisionRoi)]),
     ("otf_vision_classify", c_int, [VisionPtr, c_void_p, c_int32, c_int32, c_size_t, c_int32]),
     ("otf_vision_spheres", c_int, [_S, c_size_t, VisionPtr, c_uint32]),
     ("otf_render_options_init", c_int, [POINTER(RenderOptions), c_uint32]),
@@ -157,12 +165,26 @@ class Vision(Handle):
         count = c_size_t()
         self._call("otf_vision_detect", ctypes.byref(count), pixels.ctypes.data_as(c_void_p),
                    pixels.shape[1], pixels.shape[0], stride, int(fmt), outputs=1)
-        if count.value == 0:
+        return self._spheres(count.value)
+
+    def detect_roi(self, frame: Any, **roi: Any) -> List[Sphere]:
+        """The spheres of a region of the frame, in the frame's coordinates; the keywords
+        are the fields of otf_vision_roi (x, y, width, height; single_sphere=1 follows the
+        region's one sphere from call to call)."""
+        pixels, fmt, stride = _frame("frame", frame)
+        region = options(VisionRoi, "otf_vision_roi_init", roi)
+        count = c_size_t()
+        self._call("otf_vision_detect_roi", ctypes.byref(count), pixels.ctypes.data_as(c_void_p),
+                   pixels.shape[1], pixels.shape[0], stride, int(fmt), ctypes.byref(region), outputs=1)
+        return self._spheres(count.value)
+
+    def _spheres(self, count: int) -> List[Sphere]:
+        if count == 0:
             return []
-        array = (SphereStruct * count.value)()
+        array = (SphereStruct * count)()
         for a in array:
             a.struct_size = ctypes.sizeof(SphereStruct)
-        self._call("otf_vision_spheres", array, count.value, ctypes.sizeof(SphereStruct), outputs=2)
+        self._call("otf_vision_spheres", array, count, ctypes.sizeof(SphereStruct), outputs=2)
         return [Sphere.of(a) for a in array]
 
     def classify(self, fluorescence: Any) -> None:

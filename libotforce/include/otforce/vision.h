@@ -152,6 +152,36 @@ OTF_API int otf_vision_detect(size_t *out_count, otf_vision *vision, const void 
                               int32_t width, int32_t height, size_t stride_bytes,
                               int32_t pixel_format);
 
+/* A region of interest of a frame: a camera's ROI around the trap, read at kHz rates for
+ * the measured force on the trapped bead, or any rectangle of a larger frame.
+ * Append-only; see common.h for the struct_size rules. */
+typedef struct otf_vision_roi {
+    uint32_t struct_size;
+    int32_t x, y;          /* the region's top-left pixel in the frame; default 0, 0 */
+    int32_t width, height; /* its size in pixels, inside the frame; 0 (default): to the
+                              frame's right or bottom edge */
+    int32_t single_sphere; /* 0 (default): every sphere of the region. 1: the region holds
+                              one sphere (the trapped bead), which is followed from frame to
+                              frame: see otf_vision_detect_roi */
+    int32_t reserved0;     /* zero */
+} otf_vision_roi;
+
+OTF_API int otf_vision_roi_init(otf_vision_roi *roi, uint32_t struct_size);
+
+/* otf_vision_detect on a region of the frame (roi NULL: the whole frame); only the region's
+ * pixels are read, and the spheres are given in the frame's coordinates, with
+ * OTF_SPHERE_AT_EDGE where the region's edge cuts an image. With single_sphere, at most one
+ * sphere is kept (the one nearest the region's centre), and while successive calls give the
+ * same region of the same size and format, each starts where the last frame's sphere was:
+ * no segmentation and no radial-symmetry seed, just the profile's fit (a ring's tracing)
+ * from the last answer, with its model and background. A fit that is implausible, or ends
+ * further than half the radius and a pixel from its start, has lost the sphere; the region
+ * is then detected afresh in the same call. Any other call (otf_vision_detect, another
+ * region) ends the following. */
+OTF_API int otf_vision_detect_roi(size_t *out_count, otf_vision *vision, const void *pixels,
+                                  int32_t width, int32_t height, size_t stride_bytes,
+                                  int32_t pixel_format, const otf_vision_roi *roi);
+
 /* Reclassifies the spheres of the last detection from a fluorescence frame of the same
  * size: a sphere that glows above the frame's background is an anchor, one that does not
  * is mobile, and one in between is unknown. */

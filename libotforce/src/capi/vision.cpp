@@ -26,6 +26,7 @@ using otf::vision::Detector;
 using otf::vision::Tracker;
 
 constexpr const char* vision_options_name = "otf_vision_options";
+constexpr const char* roi_name = "otf_vision_roi";
 constexpr const char* render_options_name = "otf_render_options";
 constexpr const char* tracker_options_name = "otf_tracker_options";
 constexpr const char* sphere_name = "otf_sphere";
@@ -88,6 +89,25 @@ OTF_API int otf_vision_detect(size_t* out_count, otf_vision* vision, const void*
         otf::capi::require("vision", vision);
         *out_count = vision->detector.detect(
             frame_of(pixels, width, height, stride_bytes, pixel_format));
+    });
+}
+
+OTF_API int otf_vision_roi_init(otf_vision_roi* roi, uint32_t struct_size) {
+    return otf::capi::guard(__func__, nullptr, [&] {
+        otf::write_options(roi_name, otf::capi::require("roi", roi), struct_size, Detector::roi_defaults(),
+                           Detector::roi_fields());
+    });
+}
+
+OTF_API int otf_vision_detect_roi(size_t* out_count, otf_vision* vision, const void* pixels,
+                                  int32_t width, int32_t height, size_t stride_bytes,
+                                  int32_t pixel_format, const otf_vision_roi* roi) {
+    return otf::capi::guard(__func__, otf::capi::error_of(vision), [&] {
+        otf::capi::require("out_count", out_count);
+        otf::capi::require("vision", vision);
+        *out_count = vision->detector.detect_roi(
+            frame_of(pixels, width, height, stride_bytes, pixel_format),
+            otf::read_options(roi_name, roi, Detector::roi_defaults(), Detector::roi_fields()));
     });
 }
 

@@ -1,7 +1,9 @@
 #include "vision/detect.hpp"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <limits>
 #include <string>
@@ -9,6 +11,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "vision/classify.hpp"
 #include "vision/fit.hpp"
@@ -21,7 +24,7 @@ otf_vision_options Detector::defaults() {
     otf_vision_options o{};
     o.struct_size = sizeof o;
     o.threshold_policy = OTF_THRESHOLD_AUTO;
-    o.pixel_size_um = 0.200;  // physics.md section 2
+    o.pixel_size_um = constants::pixel_size_um;  // physics.md section 2
     // physics.md section 9: 3-4 um spheres are 15-20 px across at 200 nm/px; other labs'
     // beads (1 um latex, 2 um silica, ...) are 2-20 px in radius. The range is wide so the
     // defaults cut no common bead; 1.5 px is the smallest disc the fit can size.
@@ -67,6 +70,22 @@ const std::array<FieldSpan, 19>& Detector::sphere_fields() {
     return table;
 }
 
+otf_vision_roi Detector::roi_defaults() {
+    otf_vision_roi r{};
+    r.struct_size = sizeof r;
+    return r;
+}
+
+const std::array<FieldSpan, 7>& Detector::roi_fields() {
+    static const std::array<FieldSpan, 7> table = {
+        OTF_FIELD(otf_vision_roi, struct_size), OTF_FIELD(otf_vision_roi, x),
+        OTF_FIELD(otf_vision_roi, y),           OTF_FIELD(otf_vision_roi, width),
+        OTF_FIELD(otf_vision_roi, height),      OTF_FIELD(otf_vision_roi, single_sphere),
+        OTF_FIELD(otf_vision_roi, reserved0),
+    };
+    return table;
+}
+
 Detector::Detector(const otf_vision_options& o) : options_(o) {
     if (o.threshold_policy != OTF_THRESHOLD_AUTO && o.threshold_policy != OTF_THRESHOLD_FIXED)
         throw Error(OTF_E_INVALID_ARG, "threshold_policy is " + std::to_string(o.threshold_policy) +
@@ -93,10 +112,6 @@ Detector::Detector(const otf_vision_options& o) : options_(o) {
 }
 
 namespace {
-
-struct Level {
-    double median, sd;  // robust: the median and 1.4826 x the median absolute deviation
-};
 
 // The step, in each direction, of a grid that samples about 1024 of a w x h image's pixels
 // (at least every pixel of a small one): a median of 1024 values is good to about 4 % of
@@ -140,10 +155,11 @@ Level robust_level(const FrameView& frame) {
     return level_of(sample);
 }
 
-struct Seed {
-    double x, y;     // full-resolution pixels
-    double extent;   // the distance transform at the seed: the half-height mask's reach
-    double amplitude;  // signed: negative for a dark sphere
+struct Segmentation {
+    int contrast;  // otf_contrast, never AUTO
+    std::vector<Seed> seeds;
+    double background;  // the mean local background
+    double raw_sd;      // a full-resolution pixel's noise s.d.
 };
 
 // The working copy of a frame: full resolution for small spheres, else 2 x 2 means (half the
@@ -183,16 +199,19 @@ void local_background(const cv::Mat& image, int block, double quantile, cv::Mat&
     cv::resize(levels, background, image.size(), 0, 0, cv::INTER_LINEAR);
 }
 
-// The noise s.d. of a background-flat image: from neighbouring pixels' differences (which
-// spheres barely touch), trimmed, so that quantised low-noise data (an 8-bit frame whose
-// median absolute deviation is 0 or 1 level) gives its real s.d., and never below the
-// quantisation floor of the raw pixels, 1/sqrt(12) of a level, scaled to the working copy.
-double noise_sd(const cv::Mat& flat, int scale) {
+// The noise s.d. of an image less its background (`background` empty: none): from
+// neighbouring pixels' differences (which spheres barely touch), trimmed, so that quantised
+// low-noise data (an 8-bit frame whose median absolute deviation is 0 or 1 level) gives its
+// real s.d., and never below the quantisation floor of the raw pixels, 1/sqrt(12) of a
+// level, scaled to the working copy. Only the sampled pairs are flattened.
+double noise_sd(const cv::Mat& image, const cv::Mat& background, int scale) {
     std::vector<float> d;
-    const int step = sample_step(flat.cols, flat.rows);
-    for (int y = 0; y < flat.rows; y += step) {
-        const float* row = flat.ptr<float>(y);
-        for (int x = 0; x + 1 < flat.cols; x += step) d.push_back(std::fabs(row[x + 1] - row[x]));
+    const int step = sample_step(image.cols, image.rows);
+    for (int y = 0; y < image.rows; y += step) {
+        const float* row = image.ptr<float>(y);
+        const float* level = background.empty() ? nullptr : background.ptr<float>(y);
+        for (int x = 0; x + 1 < image.cols; x += step)
+            d.push_back(std::fabs(row[x + 1] - row[x] - (level != nullptr ? level[x + 1] - level[x] : 0.0f)));
     }
     if (d.empty()) return 1.0 / std::sqrt(12.0) / scale;
     auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
@@ -294,13 +313,13 @@ double median_sigma(const std::vector<std::pair<int, GroupFit>>& fits) {
     return sigmas[sigmas.size() / 2];
 }
 
-// Which contrast a frame shows (OTF_CONTRAST_AUTO): from the extremes of the smoothed,
-// background-flattened frame in noise s.d. Both polarities beyond 8 s.d., the weaker at
+// Which contrast a frame shows (OTF_CONTRAST_AUTO): from the extremes of the smoothed
+// frame about its level, in noise s.d. Both polarities beyond 8 s.d., the weaker at
 // least a third of the stronger: rings; otherwise the stronger polarity.
-int contrast_of(const cv::Mat& smooth_flat, double smooth_sd) {
+int contrast_of(const cv::Mat& smooth, double level, double smooth_sd) {
     double lo = 0, hi = 0;
-    cv::minMaxLoc(smooth_flat, &lo, &hi);
-    const double bright = hi / smooth_sd, dark = -lo / smooth_sd;
+    cv::minMaxLoc(smooth, &lo, &hi);
+    const double bright = (hi - level) / smooth_sd, dark = (level - lo) / smooth_sd;
     if (std::min(bright, dark) >= std::max(8.0, std::max(bright, dark) / 3.0)) return OTF_CONTRAST_RING;
     return bright >= dark ? OTF_CONTRAST_BRIGHT : OTF_CONTRAST_DARK;
 }
@@ -314,92 +333,149 @@ int contrast_of(const cv::Mat& smooth_flat, double smooth_sd) {
 // each have several bright neighbours, stays. Without this step 1 % hot pixels took the
 // recall to 0.01 (bench_vision --hot-pixels); judged by the median alone, beads under 3 px
 // across were erased.
-void without_impulses(const FrameView& frame, double noise_sd, double background, Workspace& w) {
-    const int type = frame.pixel_format == OTF_PIXEL_GRAY8 ? CV_8UC1 : CV_16UC1;
-    const cv::Mat raw(frame.height, frame.width, type, const_cast<void*>(frame.pixels),
-                      frame.stride_bytes);
-    // In the frame's own integer type throughout: OpenCV's SIMD paths, no float copies.
-    cv::medianBlur(raw, w.median, 3);
-    cv::absdiff(raw, w.median, w.off);
-    // The height is the brighter of pixel and median: a dark pixel is measured against the
-    // light around it, so the notch between two touching spheres is left alone.
-    cv::max(raw, w.median, w.limit);
-    cv::absdiff(w.limit, cv::Scalar(background), w.limit);
-    w.limit.convertTo(w.limit, type, 0.5);
-    cv::max(w.limit, cv::Scalar(std::max(5.0 * noise_sd, 1.0)), w.limit);
-    cv::compare(w.off, w.limit, w.impulse, cv::CMP_GT);
-    raw.copyTo(w.cleaned);
-    std::vector<cv::Point> candidates;
-    cv::findNonZero(w.impulse, candidates);
-    for (const cv::Point& p : candidates) {
-        const double v = pixel_at(frame, p.x, p.y), median = type == CV_8UC1 ? w.median.at<unsigned char>(p)
-                                                                              : w.median.at<std::uint16_t>(p);
-        const double limit = type == CV_8UC1 ? w.limit.at<unsigned char>(p) : w.limit.at<std::uint16_t>(p);
-        double first = -1e300, second = -1e300;  // the two most extreme neighbours, signed
-        const double sign = v > median ? 1.0 : -1.0;
-        for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-                if (dx == 0 && dy == 0) continue;
-                const int x = std::clamp(p.x + dx, 0, frame.width - 1), y = std::clamp(p.y + dy, 0, frame.height - 1);
-                const double n = sign * pixel_at(frame, x, y);
-                if (n > first) second = first, first = n;
-                else if (n > second) second = n;
+// Only a pixel beyond one of its four nearest neighbours by the least limit can be one
+// (more than half of the 3 x 3 block lies at or beyond the median, so one of the four
+// does), so the frame is screened in its own integer type and the median is taken only
+// where the screen passes: no float copies unless a pixel changes. On a large frame the
+// screen is first OpenCV's morphological gradient over the 4-neighbourhood (its dilation
+// less its erosion, which include the pixel itself): v - lo > s or hi - v > s implies
+// hi - lo > s, so it passes every pixel the exact screen, applied next, passes. A small
+// frame (a 64 x 64 region of interest at 1 kHz) is screened exactly at once: there the
+// filter's set-up would cost more than the pixels.
+// Returns the frame to detect on: `frame` itself, or its cleaned copy in w.cleaned.
+template <class T>
+FrameView without_impulses(const FrameView& frame, double noise_sd, double background, Workspace& w) {
+    const int width = frame.width, height = frame.height;
+    const double least = std::max(5.0 * noise_sd, 1.0);
+    const int screen = static_cast<int>(std::floor(least));  // v - n > least, for integers
+    auto row = [&](int r) {
+        return reinterpret_cast<const T*>(static_cast<const unsigned char*>(frame.pixels) +
+                                          static_cast<std::size_t>(r) * frame.stride_bytes);
+    };
+    std::vector<cv::Point>& candidates = w.candidates;
+    candidates.clear();
+    // The exact screen of pixel c of row r, whose neighbouring rows are up and down.
+    auto screen_at = [width, screen, &candidates](int c, int r, const T* up, const T* mid, const T* down) {
+        const int v = mid[c], left = mid[std::max(c - 1, 0)], right = mid[std::min(c + 1, width - 1)];
+        const int lo = std::min(std::min(left, right), std::min<int>(up[c], down[c]));
+        const int hi = std::max(std::max(left, right), std::max<int>(up[c], down[c]));
+        if (v - lo > screen || hi - v > screen) candidates.emplace_back(c, r);
+    };
+    const cv::Mat raw(height, width, cv::DataType<T>::type, const_cast<void*>(frame.pixels), frame.stride_bytes);
+    if (raw.total() <= 256 * 256) {
+        for (int r = 0; r < height; ++r) {
+            const T *up = row(std::max(r - 1, 0)), *mid = row(r), *down = row(std::min(r + 1, height - 1));
+            for (int c = 0; c < width; ++c) screen_at(c, r, up, mid, down);
+        }
+    } else {
+        static const cv::Mat cross = cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(3, 3));
+        cv::morphologyEx(raw, w.gradient, cv::MORPH_GRADIENT, cross, cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+        cv::compare(w.gradient, cv::Scalar(screen), w.screened, cv::CMP_GT);
+        for (int r = 0; r < height; ++r) {
+            const unsigned char* passed = w.screened.ptr<unsigned char>(r);
+            const T *up = row(std::max(r - 1, 0)), *mid = row(r), *down = row(std::min(r + 1, height - 1));
+            for (int c = 0; c < width; ++c) {
+                // Most of a frame fails the screen: eight pixels at a time (cv::findNonZero
+                // tests them one by one).
+                std::uint64_t eight = 0;
+                if (c + 8 <= width && (std::memcpy(&eight, passed + c, 8), eight == 0)) {
+                    c += 7;
+                    continue;
+                }
+                if (passed[c] != 0) screen_at(c, r, up, mid, down);
             }
-        if (sign * v - second <= limit) continue;  // a bead's own pixel
-        if (type == CV_8UC1) w.cleaned.at<unsigned char>(p) = static_cast<unsigned char>(median);
-        else w.cleaned.at<std::uint16_t>(p) = static_cast<std::uint16_t>(median);
+        }
     }
+    auto& changes = w.changes;
+    changes.clear();
+    for (const cv::Point& p : candidates) {
+        std::array<int, 9> block;
+        for (int dy = -1, k = 0; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx, ++k)
+                block[k] = row(std::clamp(p.y + dy, 0, height - 1))[std::clamp(p.x + dx, 0, width - 1)];
+        const int v = block[4];
+        // The second brightest and second darkest of the eight neighbours: an impulse stands
+        // beyond one of them by its limit, which is at least `least` (a bead's edge, the
+        // common candidate, does not).
+        int high = INT_MIN, second_high = INT_MIN, low = INT_MAX, second_low = INT_MAX;
+        for (int k = 0; k < 9; ++k) {
+            if (k == 4) continue;
+            const int n = block[k];
+            if (n > high) second_high = high, high = n;
+            else if (n > second_high) second_high = n;
+            if (n < low) second_low = low, low = n;
+            else if (n < second_low) second_low = n;
+        }
+        if (v - second_high <= least && second_low - v <= least) continue;
+        std::nth_element(block.begin(), block.begin() + 4, block.end());
+        const double median = block[4];
+        // The height is the brighter of pixel and median: a dark pixel is measured against
+        // the light around it, so the notch between two touching spheres is left alone.
+        const double limit = std::max(0.5 * std::fabs(std::max<double>(v, median) - background), least);
+        if (std::fabs(v - median) <= limit) continue;
+        // Beyond the second most extreme neighbour on its side: two hot pixels side by side
+        // go, a bead's own pixel stays.
+        if ((v > median ? v - second_high : second_low - v) <= limit) continue;
+        changes.emplace_back(p, static_cast<std::uint16_t>(median));
+    }
+    if (changes.empty()) return frame;
+    raw.copyTo(w.cleaned);
+    for (const auto& [p, median] : changes) w.cleaned.at<T>(p) = static_cast<T>(median);
+    return {w.cleaned.data, width, height, w.cleaned.step, frame.pixel_format};
 }
 
-}  // namespace
-
-std::size_t Detector::detect(const FrameView& raw) {
-    check_frame(raw);
-    // Medians, which a few per cent of impulses do not move.
-    const Level raw_level = robust_level(raw);
-    Workspace& w = workspace_;
-    without_impulses(raw, raw_level.sd, raw_level.median, w);
-    const FrameView frame{w.cleaned.data, raw.width, raw.height, w.cleaned.step, raw.pixel_format};
-    const double min_r = options_.min_radius_px, max_r = options_.max_radius_px;
-
+// The frame's seeds: the contrast it shows, its background and noise, and a seed per sphere
+// from the threshold's components, split at their distance transforms' peaks.
+Segmentation segment(const FrameView& frame, const Level& raw_level, const otf_vision_options& options,
+                     Workspace& w) {
+    const double min_r = options.min_radius_px, max_r = options.max_radius_px;
     // Segmentation at half resolution unless the smallest sphere would shrink below 1.5 px.
     const int scale = min_r >= 3.0 ? 2 : 1;
     working_copy(frame, scale, w.work);
     const cv::Mat& work = w.work;
     const int block = std::max(32, static_cast<int>(8.0 * max_r / scale));
     constexpr int box = 3;  // the smoothing box, working pixels: noise / 3
-    cv::Mat& flat = w.flat;
     cv::Mat& smooth = w.smooth;
-    int contrast = options_.contrast;
+    // The 3 x 3 mean, separably (OpenCV's float box filter sums in double, a scalar loop
+    // that took 3 ms of a 1024^2 frame).
+    static const cv::Mat third(1, box, CV_32F, cv::Scalar(1.0 / box));
+    cv::sepFilter2D(work, smooth, CV_32F, third, third, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+    int contrast = options.contrast;
     if (contrast == OTF_CONTRAST_AUTO) {
-        cv::subtract(work, cv::Scalar(raw_level.median), flat);
-        cv::blur(flat, smooth, cv::Size(box, box), cv::Point(-1, -1), cv::BORDER_REPLICATE);
-        contrast = contrast_of(smooth, noise_sd(flat, scale) / box);
+        // Neighbours' differences and the extremes above the frame's level need no
+        // flattened copy of the frame.
+        contrast = contrast_of(smooth, raw_level.median, noise_sd(work, cv::Mat(), scale) / box);
     }
     // The local background from the side the spheres do not reach.
     local_background(work, block, contrast == OTF_CONTRAST_DARK ? 0.7 : contrast == OTF_CONTRAST_RING ? 0.5 : 0.3,
                      w.background);
-    cv::subtract(work, w.background, flat);
-    cv::blur(flat, smooth, cv::Size(box, box), cv::Point(-1, -1), cv::BORDER_REPLICATE);
-    const double work_sd = noise_sd(flat, scale);
+    // The smoothed frame less its background. The background is bilinear between block
+    // centres 32 px or more apart, so its own 3 x 3 mean is itself but within a pixel of a
+    // block's centre line or the border, and there off by a third of its slope per pixel.
+    cv::subtract(smooth, w.background, smooth);
+    const double work_sd = noise_sd(work, w.background, scale);
     const double smooth_sd = work_sd / box;
     const double sign = contrast == OTF_CONTRAST_DARK ? -1.0 : 1.0;
-    cv::Mat& signal = w.signal;
+    // Bright spheres' signal is the smoothed frame itself, not a copy.
+    cv::Mat signal = smooth;
     if (contrast == OTF_CONTRAST_RING) {
         cv::absdiff(smooth, cv::Scalar(0), w.off);
-        cv::blur(w.off, signal, cv::Size(box, box));
-    } else {
-        smooth.convertTo(signal, CV_32F, sign);
+        cv::sepFilter2D(w.off, w.signal, CV_32F, third, third);
+        signal = w.signal;
+    } else if (sign < 0) {
+        smooth.convertTo(w.signal, CV_32F, sign);
+        signal = w.signal;
     }
     const double raw_sd = work_sd * scale;  // a full-resolution pixel's noise
 
     // Automatic: 5 s.d. of the smoothed noise. Where the noise sits at its quantisation
     // floor (a clean 8-bit frame), half of the triangle threshold of the signal's
     // histogram (OpenCV) too, so one grey level of glow does not make a mask.
-    double threshold = options_.threshold_policy == OTF_THRESHOLD_FIXED
-                           ? sign * (options_.threshold - cv::mean(w.background)[0])
+    const double mean_background = cv::mean(w.background)[0];
+    double threshold = options.threshold_policy == OTF_THRESHOLD_FIXED
+                           ? sign * (options.threshold - mean_background)
                            : 5.0 * smooth_sd;
-    if (options_.threshold_policy == OTF_THRESHOLD_AUTO && raw_level.sd <= 1.0) {
+    if (options.threshold_policy == OTF_THRESHOLD_AUTO && raw_level.sd <= 1.0) {
         double top = 0;
         cv::minMaxLoc(signal, nullptr, &top);
         if (top > 0) {
@@ -425,7 +501,7 @@ std::size_t Detector::detect(const FrameView& raw) {
     std::vector<float> heights;
     for (int label = 1; label < count; ++label) {
         const int area = stats.at<int>(label, cv::CC_STAT_AREA);
-        if (area < 0.5 * M_PI * min_r * min_r / (scale * scale)) continue;  // a speck
+        if (area < 0.5 * constants::pi * min_r * min_r / (scale * scale)) continue;  // a speck
         const cv::Rect rect(stats.at<int>(label, cv::CC_STAT_LEFT), stats.at<int>(label, cv::CC_STAT_TOP),
                             stats.at<int>(label, cv::CC_STAT_WIDTH), stats.at<int>(label, cv::CC_STAT_HEIGHT));
         const cv::Mat part = labels(rect) == label;
@@ -448,8 +524,35 @@ std::size_t Detector::detect(const FrameView& raw) {
         }
     }
 
+    return {contrast, std::move(seeds), mean_background, raw_sd};
+}
+
+}  // namespace
+
+Detector::Detection Detector::detect_in(const FrameView& raw, const Prior* prior) {
+    // Medians, which a few per cent of impulses do not move.
+    // A tracked region keeps the noise of its last fresh detection: the same camera's pixels.
+    const Level raw_level = prior != nullptr ? prior->level : robust_level(raw);
+    Workspace& w = workspace_;
+    const FrameView frame = raw.pixel_format == OTF_PIXEL_GRAY8
+                                ? without_impulses<unsigned char>(raw, raw_level.sd, raw_level.median, w)
+                                : without_impulses<std::uint16_t>(raw, raw_level.sd, raw_level.median, w);
+    const double min_r = options_.min_radius_px, max_r = options_.max_radius_px;
+
+    // A tracked sphere (otf_vision_detect_roi) starts where the last frame's fit ended;
+    // otherwise the frame is segmented.
+    Segmentation segmentation;
+    if (prior != nullptr) {
+        segmentation = {prior->contrast, {prior->seed}, prior->background, prior->raw_sd};
+    } else {
+        segmentation = segment(frame, raw_level, options_, w);
+    }
+    const int contrast = segmentation.contrast;
+    std::vector<Seed>& seeds = segmentation.seeds;
+    const double background = segmentation.background, raw_sd = segmentation.raw_sd;
+    const double sign = contrast == OTF_CONTRAST_DARK ? -1.0 : 1.0;
+
     const int n = static_cast<int>(seeds.size());
-    const double background = cv::mean(w.background)[0];
     const Grid grid(seeds, 2.0 * max_r + 8.0);
     // The fit sees the seed's extent and 3 px more: its edge and 3 PSF s.d. past it.
     auto window = [&](const Seed& s) { return s.extent + 3.0; };
@@ -464,8 +567,9 @@ std::size_t Detector::detect(const FrameView& raw) {
         });
         return others;
     };
-    // Profile-free centres: radial symmetry about each seed.
-    for (int i = 0; i < n; ++i) {
+    // Profile-free centres: radial symmetry about each seed (a tracked sphere's fit is
+    // already better).
+    for (int i = 0; i < n && prior == nullptr; ++i) {
         const Centre c = radial_symmetry_centre(frame, seeds[i].x, seeds[i].y, window(seeds[i]), others_of(i));
         if (c.ok && std::hypot(c.x - seeds[i].x, c.y - seeds[i].y) < 0.5 * seeds[i].extent + 1.0)
             seeds[i].x = c.x, seeds[i].y = c.y;
@@ -487,7 +591,7 @@ std::size_t Detector::detect(const FrameView& raw) {
         s.y_um = y * options_.pixel_size_um;
         s.radius_um = radius * options_.pixel_size_um;
         s.amplitude = amplitude;
-        s.intensity = amplitude * M_PI * radius * radius * (model == OTF_MODEL_DOME ? 2.0 / 3.0 : 1.0);
+        s.intensity = amplitude * constants::pi * radius * radius * (model == OTF_MODEL_DOME ? 2.0 / 3.0 : 1.0);
         s.background = bg;
         s.psf_sigma_px = sigma;
         // A standard error as large as the sphere is no measurement.
@@ -657,7 +761,7 @@ std::size_t Detector::detect(const FrameView& raw) {
         std::size_t single_domes = 0;
         for (const std::vector<int>& members : groups) {
             if (members.size() != 1) continue;
-            const auto [kept, fit] = fit_group(members, {}, {});
+            const auto [kept, fit] = fit_group(members, {}, {}, prior != nullptr ? &prior->disc : nullptr);
             if (kept.empty()) continue;
             single_fits.emplace_back(members[0], fit);
             single_domes += fit.discs[0].disc.dome;
@@ -761,7 +865,88 @@ std::size_t Detector::detect(const FrameView& raw) {
         const std::vector<int> kinds = split_by_brightness(brightness, kept_sd, options_.class_contrast);
         for (std::size_t i = 0; i < kept.size(); ++i) kept[i].kind = kinds[i];
     }
-    spheres_ = std::move(kept);
+    return {kept, raw_level, raw_sd};
+}
+
+std::size_t Detector::detect(const FrameView& frame) {
+    check_frame(frame);
+    tracked_.reset();
+    spheres_ = detect_in(frame, nullptr).spheres;
+    width_ = frame.width;
+    height_ = frame.height;
+    return spheres_.size();
+}
+
+namespace {
+
+// Where the next frame's fit of a tracked sphere starts: the sphere as found.
+Prior prior_of(const otf_sphere& s, const Level& level, double raw_sd) {
+    const bool ring = s.model == OTF_MODEL_DARK_RING || s.model == OTF_MODEL_BRIGHT_RING;
+    Prior p;
+    p.contrast = ring ? OTF_CONTRAST_RING : s.model == OTF_MODEL_DARK_DISC ? OTF_CONTRAST_DARK : OTF_CONTRAST_BRIGHT;
+    // The segmentation's reach at a disc's edge (its half-height mask) is the radius and
+    // about half a pixel.
+    p.seed = {s.x_px, s.y_px, s.radius_px + 0.5, s.amplitude};
+    p.background = s.background;
+    p.level = level;
+    p.raw_sd = raw_sd;
+    p.disc = {s.x_px, s.y_px, s.radius_px, s.amplitude, ring ? 1.0 : s.psf_sigma_px, s.model == OTF_MODEL_DOME, false};
+    return p;
+}
+
+}  // namespace
+
+std::size_t Detector::detect_roi(const FrameView& frame, const otf_vision_roi& roi) {
+    check_frame(frame);
+    if (roi.reserved0 != 0) throw Error(OTF_E_INVALID_ARG, "otf_vision_roi.reserved0 must be zero");
+    if (roi.single_sphere != 0 && roi.single_sphere != 1)
+        throw Error(OTF_E_INVALID_ARG, "single_sphere is " + std::to_string(roi.single_sphere) + "; it must be 0 or 1");
+    const std::int32_t width = roi.width == 0 ? frame.width - roi.x : roi.width;
+    const std::int32_t height = roi.height == 0 ? frame.height - roi.y : roi.height;
+    if (roi.x < 0 || roi.y < 0 || width < 1 || height < 1 || width > frame.width - roi.x ||
+        height > frame.height - roi.y)
+        throw Error(OTF_E_INVALID_ARG, "the region " + std::to_string(width) + " x " + std::to_string(height) +
+                                           " at (" + std::to_string(roi.x) + ", " + std::to_string(roi.y) +
+                                           ") does not lie inside the " + std::to_string(frame.width) + " x " +
+                                           std::to_string(frame.height) + " frame");
+    const FrameView view{static_cast<const unsigned char*>(frame.pixels) +
+                             static_cast<std::size_t>(roi.y) * frame.stride_bytes +
+                             static_cast<std::size_t>(roi.x) * bytes_per_pixel(frame.pixel_format),
+                         width, height, frame.stride_bytes, frame.pixel_format};
+    const Region region{roi.x, roi.y, width, height, frame.pixel_format};
+    Detection detection;
+    std::vector<otf_sphere>& found = detection.spheres;
+    if (roi.single_sphere == 1 && tracked_ && tracked_->region == region) {
+        // Followed from the last frame; a fit that ends further from its start than radial
+        // symmetry may move a seed (half the reach and a pixel) has lost the sphere, and the
+        // region is detected afresh.
+        const Prior& prior = tracked_->prior;
+        detection = detect_in(view, &prior);
+        if (found.size() != 1 ||
+            !(std::hypot(found[0].x_px - prior.seed.x, found[0].y_px - prior.seed.y) < 0.5 * prior.seed.extent + 1.0))
+            found.clear();
+    }
+    tracked_.reset();
+    if (found.empty()) {
+        detection = detect_in(view, nullptr);
+        if (roi.single_sphere == 1 && found.size() > 1) {
+            // The one sphere of the region: the one nearest its centre (the beam's).
+            const double cx = 0.5 * (width - 1), cy = 0.5 * (height - 1);
+            const auto nearest = std::min_element(found.begin(), found.end(), [&](const otf_sphere& a, const otf_sphere& b) {
+                return std::hypot(a.x_px - cx, a.y_px - cy) < std::hypot(b.x_px - cx, b.y_px - cy);
+            });
+            found = {*nearest};
+            found[0].id = 1;
+        }
+    }
+    if (roi.single_sphere == 1 && found.size() == 1) tracked_ = Tracked{region, prior_of(found[0], detection.level, detection.raw_sd)};
+    for (otf_sphere& s : found) {
+        s.x_px += roi.x;
+        s.y_px += roi.y;
+        s.x_um = s.x_px * options_.pixel_size_um;
+        s.y_um = s.y_px * options_.pixel_size_um;
+    }
+    spheres_ = std::move(found);
     width_ = frame.width;
     height_ = frame.height;
     return spheres_.size();

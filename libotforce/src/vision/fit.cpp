@@ -29,32 +29,33 @@ double dome_factor(double radius, double sigma, double rho) {
 using Vector = Eigen::VectorXd;
 using Matrix = Eigen::MatrixXd;
 
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
 struct Pass {
     double ssr = 0.0;
     Matrix normal;  // J^T J
     Vector gradient;  // J^T r
+    Vector residuals;  // per pixel, for each disc's R^2
 };
 
 // One pass over the pixels at parameters p: the residual sum of squares, J^T J and J^T r.
-// Each pixel's Jacobian row is sparse (a disc far from it contributes nothing): its
-// nonzero entries are gathered as (index, value) lists and scattered into the dense J.
+// The Jacobian goes row by row into a dense matrix (`jacobian`, kept between the passes of
+// a fit), then J^T J and J^T r by Eigen's blocked products: accumulating the normal matrix
+// pixel by pixel was a read-modify-write chain that took most of a fit's time. A row is
+// sparse (a disc far from the pixel contributes nothing): it is zeroed, and only the
+// entries of the discs that reach the pixel are written.
 Pass evaluate(const std::vector<Pixel>& pixels, const Vector& p, int discs,
-              const std::vector<bool>& shapes) {
+              const std::vector<bool>& shapes, RowMatrix& jacobian) {
     const int n = 1 + per_disc * discs;
-    // The Jacobian row by row into a dense matrix, then J^T J and J^T r by Eigen's blocked
-    // products: accumulating the normal matrix pixel by pixel through index lists was a
-    // read-modify-write chain that took most of a fit's time.
-    std::vector<int> index(static_cast<std::size_t>(n));
-    std::vector<double> row(static_cast<std::size_t>(n));
     const Eigen::Index count = static_cast<Eigen::Index>(pixels.size());
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> jacobian =
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>::Zero(count, n);
-    Vector residuals(count);
+    jacobian.setZero(count, n);
+    Pass pass;
+    pass.residuals.resize(count);
     Eigen::Index at = 0;
     // Per disc, the constants of u = (R - rho)/s - s/(2R) and of its derivatives, so the
     // pixel loop has one division (1/rho).
     struct Constants {
-        double x, y, r, a, s, inv_s, curvature, du_dr, half_inv_r;
+        double x, y, r, a, s, inv_s, curvature, du_dr, half_inv_r, inv_r;
         bool dome;
         double reach2;  // (R + 9 s)^2: beyond it the disc contributes nothing
     };
@@ -63,17 +64,16 @@ Pass evaluate(const std::vector<Pixel>& pixels, const Vector& p, int discs,
         const int o = 1 + per_disc * k;
         const double r = p[o + 2], s = p[o + 4];
         disc[k] = {p[o], p[o + 1], r, p[o + 3], s, 1.0 / s, s / (2.0 * r),
-                   1.0 / s + s / (2.0 * r * r), 1.0 / (2.0 * r), shapes[k], (r + 9.0 * s) * (r + 9.0 * s)};
+                   1.0 / s + s / (2.0 * r * r), 1.0 / (2.0 * r), 1.0 / r, shapes[k], (r + 9.0 * s) * (r + 9.0 * s)};
     }
     double ssr = 0.0;
     for (const Pixel& px : pixels) {
         double model = p[0];
-        int nonzero = 0;
-        index[nonzero] = 0;
-        row[nonzero++] = 1.0;
+        double* line = jacobian.row(at).data();
+        line[0] = 1.0;
         for (int k = 0; k < discs; ++k) {
             const Constants& c = disc[k];
-            const int o = 1 + per_disc * k;
+            double* d = line + 1 + per_disc * k;  // x, y, radius, amplitude, sigma
             const double dx = px.x - c.x, dy = px.y - c.y;
             if (dx * dx + dy * dy > c.reach2) continue;  // no sqrt, no profile: nothing here
             const double rho = std::max(std::sqrt(dx * dx + dy * dy), 1e-9);
@@ -83,57 +83,41 @@ Pass evaluate(const std::vector<Pixel>& pixels, const Vector& p, int discs,
                 const double v = (c.r - rho) * c.inv_s - c.curvature;
                 const DomeEdge e = dome_edge(v);
                 if (e.g == 0.0 && e.slope == 0.0) continue;
-                const double C = dome_factor(c.r, c.s, rho), P = C * e.g;
+                // dome_factor's C with the divisions taken out of the pixel loop: two
+                // divisions a pixel, not five (they bound this loop's speed).
+                const double C = std::sqrt(c.s * (c.r + rho)) * c.inv_r, P = C * e.g;
                 const double half_inv = 0.5 / (c.r + rho);
                 const double dP_drho = C * (e.g * half_inv - e.slope * c.inv_s);
                 const double dv_ds = -(c.r - rho) * c.inv_s * c.inv_s - c.half_inv_r;
+                const double slope_rho = -c.a * dP_drho / rho;
                 model += c.a * P;
-                index[nonzero] = o;
-                row[nonzero++] = -c.a * dP_drho * dx / rho;
-                index[nonzero] = o + 1;
-                row[nonzero++] = -c.a * dP_drho * dy / rho;
-                index[nonzero] = o + 2;
-                row[nonzero++] = c.a * C * (e.g * (half_inv - 1.0 / c.r) + e.slope * c.du_dr);
-                index[nonzero] = o + 3;
-                row[nonzero++] = P;
-                index[nonzero] = o + 4;
-                row[nonzero++] = c.a * C * (0.5 * e.g * c.inv_s + e.slope * dv_ds);
+                d[0] = slope_rho * dx;
+                d[1] = slope_rho * dy;
+                d[2] = c.a * C * (e.g * (half_inv - c.inv_r) + e.slope * c.du_dr);
+                d[3] = P;
+                d[4] = c.a * C * (0.5 * e.g * c.inv_s + e.slope * dv_ds);
                 continue;
             }
             const NormalAt phi = normal_at((c.r - rho) * c.inv_s - c.curvature);
             model += c.a * phi.cdf;
-            if (phi.cdf == 0.0) continue;  // beyond the tail: no derivative at all
-            // Indices go in ascending order: the normal matrix fills its lower triangle.
-            if (phi.pdf == 0.0) {  // on the plateau: only the amplitude acts
-                index[nonzero] = o + 3;
-                row[nonzero++] = phi.cdf;
-                continue;
-            }
+            d[3] = phi.cdf;
+            if (phi.pdf == 0.0) continue;  // in the tail or on the plateau: only the amplitude acts
             const double g = c.a * phi.pdf, g_rho = g * c.inv_s / rho;
-            index[nonzero] = o;
-            row[nonzero++] = g_rho * dx;
-            index[nonzero] = o + 1;
-            row[nonzero++] = g_rho * dy;
-            index[nonzero] = o + 2;
-            row[nonzero++] = g * c.du_dr;
-            index[nonzero] = o + 3;
-            row[nonzero++] = phi.cdf;
-            index[nonzero] = o + 4;
-            row[nonzero++] = -g * ((c.r - rho) * c.inv_s * c.inv_s + c.half_inv_r);
+            d[0] = g_rho * dx;
+            d[1] = g_rho * dy;
+            d[2] = g * c.du_dr;
+            d[4] = -g * ((c.r - rho) * c.inv_s * c.inv_s + c.half_inv_r);
         }
         const double residual = px.value - model;
         ssr += residual * residual;
-        residuals[at] = residual;
-        double* line = jacobian.row(at).data();
-        for (int i = 0; i < nonzero; ++i) line[index[i]] = row[i];
+        pass.residuals[at] = residual;
         ++at;
     }
-    Pass pass;
     pass.ssr = ssr;
     pass.normal.setZero(n, n);
     pass.normal.selfadjointView<Eigen::Lower>().rankUpdate(jacobian.transpose());
     pass.normal = pass.normal.selfadjointView<Eigen::Lower>();
-    pass.gradient.noalias() = jacobian.transpose() * residuals;
+    pass.gradient.noalias() = jacobian.transpose() * pass.residuals;
     return pass;
 }
 
@@ -211,7 +195,8 @@ GroupFit fit_discs(const FrameView& frame, const std::vector<Disc>& start,
         return fit;  // too few pixels to fit at all: not converged
     }
 
-    Pass current = evaluate(pixels, p, discs, shapes);
+    RowMatrix jacobian;
+    Pass current = evaluate(pixels, p, discs, shapes, jacobian);
     double lambda = 1e-3;
     // A known blur leaves the system: its row and column become the identity's and its
     // gradient zero, so its step is zero and the others are the constrained solution.
@@ -264,7 +249,7 @@ GroupFit fit_discs(const FrameView& frame, const std::vector<Disc>& start,
             fit.converged = true;
             break;
         }
-        Pass next = evaluate(pixels, trial, discs, shapes);
+        Pass next = evaluate(pixels, trial, discs, shapes, jacobian);
         if (next.ssr <= current.ssr) {
             // A step that lowers the residual by less than a part in 10^7 is at the minimum
             // too: where the profile does not fit exactly (a real bead's halo) the steps
@@ -294,19 +279,21 @@ GroupFit fit_discs(const FrameView& frame, const std::vector<Disc>& start,
     const Matrix covariance = information.solve(Matrix::Identity(n, n)) * variance;
     fit.background = p[0];
     fit.ssr = current.ssr;
-    // R^2 per disc over the pixels nearest it (relative to its radius).
+    // R^2 per disc over the pixels nearest it (relative to its radius), from the residuals
+    // of the last pass (a converging step moves the model by less than 3e-3 px).
     std::vector<double> ss_res(discs, 0.0), sum(discs, 0.0), sum2(discs, 0.0), count(discs, 0.0);
-    for (const Pixel& px : pixels) {
-        double model = p[0], nearest = 1e300;
+    for (std::size_t i = 0; i < pixels.size(); ++i) {
+        const Pixel& px = pixels[i];
+        double nearest = 1e300;
         int owner = 0;
-        for (int k = 0; k < discs; ++k) {
+        for (int k = 0; k < discs && discs > 1; ++k) {
             const int o = 1 + per_disc * k;
-            const Disc d{p[o], p[o + 1], p[o + 2], p[o + 3], p[o + 4], shapes[k]};
-            const double rho = std::hypot(px.x - d.x, px.y - d.y);
-            model += d.amplitude * profile_at(d, rho);
-            if (rho / d.radius < nearest) nearest = rho / d.radius, owner = k;
+            const double dx = px.x - p[o], dy = px.y - p[o + 1];
+            const double relative = (dx * dx + dy * dy) / (p[o + 2] * p[o + 2]);
+            if (relative < nearest) nearest = relative, owner = k;
         }
-        ss_res[owner] += (px.value - model) * (px.value - model);
+        const double residual = current.residuals[static_cast<Eigen::Index>(i)];
+        ss_res[owner] += residual * residual;
         sum[owner] += px.value;
         sum2[owner] += static_cast<double>(px.value) * px.value;
         count[owner] += 1.0;

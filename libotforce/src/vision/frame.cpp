@@ -7,6 +7,8 @@
 #include "core/error.hpp"
 #include "otforce/vision.h"
 
+#include <opencv2/imgproc.hpp>
+
 namespace otf::vision {
 
 std::size_t bytes_per_pixel(std::int32_t pixel_format) {
@@ -53,16 +55,19 @@ std::size_t frame_bytes(const FrameView& frame) {
 void half_resolution(const FrameView& frame, cv::Mat& half) {
     check_frame(frame);
     const int w = frame.width, h = frame.height;
-    half.create((h + 1) / 2, (w + 1) / 2, CV_32F);
-    for (int j = 0; j < half.rows; ++j) {
-        const int r0 = 2 * j, r1 = std::min(2 * j + 1, h - 1);
-        float* out = half.ptr<float>(j);
-        for (int i = 0; i < half.cols; ++i) {
-            const int c0 = 2 * i, c1 = std::min(2 * i + 1, w - 1);
-            out[i] = 0.25f * (pixel_at(frame, c0, r0) + pixel_at(frame, c1, r0) +
-                              pixel_at(frame, c0, r1) + pixel_at(frame, c1, r1));
-        }
+    const cv::Mat raw(h, w, frame.pixel_format == OTF_PIXEL_GRAY8 ? CV_8UC1 : CV_16UC1,
+                      const_cast<void*>(frame.pixels), frame.stride_bytes);
+    // In floats (sums of four integers are exact), an odd side's last row or column
+    // repeated, then OpenCV's area resampling at exactly 2: the mean of each 2 x 2 block.
+    cv::Mat full;
+    if (w % 2 == 0 && h % 2 == 0) {
+        raw.convertTo(full, CV_32F);
+    } else {
+        cv::Mat padded;
+        cv::copyMakeBorder(raw, padded, 0, h % 2, 0, w % 2, cv::BORDER_REPLICATE);
+        padded.convertTo(full, CV_32F);
     }
+    cv::resize(full, half, cv::Size((w + 1) / 2, (h + 1) / 2), 0, 0, cv::INTER_AREA);
 }
 
 }  // namespace otf::vision

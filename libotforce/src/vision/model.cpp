@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 
+#include "core/constants.hpp"
+
 namespace otf::vision {
 
 namespace {
@@ -34,7 +36,7 @@ const bool filled = [] {
     for (int i = 0; i < size; ++i) {
         const double u = -limit + i * step;
         cdf[i] = 0.5 * std::erfc(-u / std::sqrt(2.0));
-        pdf[i] = std::exp(-0.5 * u * u) / std::sqrt(2.0 * M_PI);
+        pdf[i] = std::exp(-0.5 * u * u) / std::sqrt(2.0 * constants::pi);
     }
     return true;
 }();

@@ -79,9 +79,8 @@ Centre radial_symmetry_centre(const FrameView& frame, double x, double y, double
 Edge ring_edge(const FrameView& frame, double x, double y, double guess_px, double reach_px,
                bool dark_centre, double background, const std::vector<Exclusion>& others) {
     constexpr double bin = 0.5;
-    constexpr int sectors = 8;
     const int bins = static_cast<int>(reach_px / bin) + 1;
-    std::vector<double> sum((sectors + 1) * bins, 0.0), count((sectors + 1) * bins, 0.0), at((sectors + 1) * bins, 0.0);
+    std::vector<double> sum(bins, 0.0), count(bins, 0.0), at(bins, 0.0);
     const int c0 = std::max(0, static_cast<int>(std::floor(x - reach_px)));
     const int c1 = std::min(frame.width - 1, static_cast<int>(std::ceil(x + reach_px)));
     const int r0 = std::max(0, static_cast<int>(std::floor(y - reach_px)));
@@ -91,21 +90,16 @@ Edge ring_edge(const FrameView& frame, double x, double y, double guess_px, doub
             const double dx = c - x, dy = r - y, rho = std::sqrt(dx * dx + dy * dy);
             const int k = static_cast<int>(rho / bin);
             if (k >= bins || excluded(others, c, r)) continue;
-            const int sector = static_cast<int>((std::atan2(dy, dx) + M_PI) / (2 * M_PI) * sectors) % sectors;
-            const double v = pixel_at(frame, c, r);
-            sum[k] += v;  // row 0: all sectors
+            sum[k] += pixel_at(frame, c, r);
             count[k] += 1;
             at[k] += rho;
-            sum[(1 + sector) * bins + k] += v;
-            count[(1 + sector) * bins + k] += 1;
-            at[(1 + sector) * bins + k] += rho;
         }
-    // The crossing in one profile (row): the ring's extreme beyond 0.4 guess, then inward
-    // from it to where the profile passes the midpoint, interpolated linearly.
-    auto crossing = [&](int row, double& inside, double& ring) {
-        const double* s = &sum[row * bins];
-        const double* n = &count[row * bins];
-        const double* a = &at[row * bins];  // the mean radius of each bin's pixels
+    // The crossing in the profile: the ring's extreme beyond 0.4 guess, then inward from it
+    // to where the profile passes the midpoint, interpolated linearly.
+    auto crossing = [&](double& inside, double& ring) {
+        const double* s = sum.data();
+        const double* n = count.data();
+        const double* a = at.data();  // the mean radius of each bin's pixels
         double in_sum = 0, in_n = 0;
         for (int k = 0; k < bins && (k + 0.5) * bin < 0.4 * guess_px; ++k) in_sum += s[k], in_n += n[k];
         if (in_n == 0) return std::numeric_limits<double>::quiet_NaN();
@@ -130,22 +124,8 @@ Edge ring_edge(const FrameView& frame, double x, double y, double guess_px, doub
         return std::numeric_limits<double>::quiet_NaN();
     };
     Edge edge{};
-    edge.radius = crossing(0, edge.inside, edge.ring);
+    edge.radius = crossing(edge.inside, edge.ring);
     edge.ok = std::isfinite(edge.radius) && std::fabs(edge.ring - edge.inside) > 0.0;
-    std::vector<double> per_sector;
-    for (int sector = 1; sector <= sectors; ++sector) {
-        double in = 0, ring = 0;
-        const double r = crossing(sector, in, ring);
-        if (std::isfinite(r)) per_sector.push_back(r);
-    }
-    edge.sd = std::numeric_limits<double>::quiet_NaN();
-    if (per_sector.size() >= 4) {
-        double mean = 0, var = 0;
-        for (double r : per_sector) mean += r;
-        mean /= per_sector.size();
-        for (double r : per_sector) var += (r - mean) * (r - mean);
-        edge.sd = std::sqrt(var / (per_sector.size() - 1) / per_sector.size());
-    }
     return edge;
 }
 

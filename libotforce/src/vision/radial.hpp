@@ -30,7 +30,6 @@ Centre radial_symmetry_centre(const FrameView& frame, double x, double y, double
 
 struct Edge {
     double radius;
-    double sd;          // from the spread of the edge over 8 sectors; NaN if under 4 had one
     double inside;      // mean level inside half the radius
     double ring;        // the ring's extreme level
     bool ok;
