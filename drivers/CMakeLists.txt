@@ -1,6 +1,9 @@
 # libotforce_drivers: the device drivers (stage, haptic) as their own shared library, with
 # the conventions of libotforce (otforce/common.h) and its own version script.
 pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
+# comedilib.h (Debian libcomedi-dev) for the comedi: detector's types and signatures only:
+# libcomedi itself is loaded at run time (src/detector/comedi.cpp), never linked.
+pkg_check_modules(COMEDI REQUIRED comedilib)
 # OpenCV (found at the top level) for the file: and opencv: cameras.
 set(OTF_OPENCV_LIBRARIES ${OTF_OPENCV_CORE} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_VIDEOIO})
 
@@ -51,6 +54,11 @@ add_library(otforce_drivers_objects OBJECT
   src/camera/file_camera.cpp
   src/camera/opencv_camera.cpp
   src/camera/sim_camera.cpp
+  src/detector/detector.cpp
+  src/detector/comedi.cpp
+  src/detector/sim_detector.cpp
+  src/detector/replay_detector.cpp
+  src/detector/camera_detector.cpp
   src/sim/bounded_file.cpp
   src/sim/specimen.cpp
   src/sim/rig.cpp
@@ -58,7 +66,8 @@ add_library(otforce_drivers_objects OBJECT
   src/capi/sim.cpp
   src/capi/stage.cpp
   src/capi/haptic.cpp
-  src/capi/camera.cpp)
+  src/capi/camera.cpp
+  src/capi/detector.cpp)
 set_target_properties(otforce_drivers_objects PROPERTIES
   POSITION_INDEPENDENT_CODE ON
   C_VISIBILITY_PRESET hidden
@@ -67,7 +76,7 @@ set_target_properties(otforce_drivers_objects PROPERTIES
 # src is PUBLIC for the tests and fuzz targets that link these objects to reach the
 # internals; libotforce's own internals (otf_internal) stay PRIVATE.
 target_include_directories(otforce_drivers_objects PUBLIC include src)
-target_include_directories(otforce_drivers_objects SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
+target_include_directories(otforce_drivers_objects SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE} ${COMEDI_INCLUDE_DIRS})
 target_compile_definitions(otforce_drivers_objects PRIVATE OTF_BUILDING)
 find_package(Threads REQUIRED)
 set(OTF_DRIVERS_DEPENDENCIES otf_sim_model otf_termios_speed otf_image_stack PkgConfig::SERIALPORT ${OTF_OPENCV_LIBRARIES}

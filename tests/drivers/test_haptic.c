@@ -346,7 +346,9 @@ static int first_failure(otf_haptic *h) {
 }
 
 /* Reset, set-up, two exchanges at open: faults start at the fifth frame. The first call
- * after the I/O thread's fault returns the fault's status, every later one OTF_E_FAULTED. */
+ * after the I/O thread's fault returns the fault's status, every later one OTF_E_FAULTED.
+ * The fault may come before the first set_force (a slow, e.g. sanitizer, build): then that
+ * call is the first. */
 static void haply_fault(const char *option, int status, const char *fragment) {
     otf_emu emu;
     const char *args[] = {option, "4", NULL};
@@ -354,10 +356,12 @@ static void haply_fault(const char *option, int status, const char *fragment) {
     double p[3], v[3];
     const double force[3] = {0.5, 0, 0};
     int32_t buttons, fault;
+    int first;
     otf_emu_start(&emu, "haply2diy", "", args);
     h = open_haply(&emu);
-    otf_haptic_set_force(NULL, 0, h, force);
-    ck_assert_int_eq(first_failure(h), status);
+    first = otf_haptic_set_force(NULL, 0, h, force);
+    if (first == OTF_OK) first = first_failure(h);
+    ck_assert_int_eq(first, status);
     ck_assert_ptr_nonnull(strstr(otf_drivers_last_error(), fragment));
     OTF_ASSERT_OK(otf_haptic_fault(&fault, h));
     ck_assert_int_eq(fault, status);

@@ -12,6 +12,7 @@
 
 #include "otf_test.h"
 #include "otforce/drivers.h"
+#include "otforce/physics.h"
 
 static double now_s(void) {
     struct timespec t;
@@ -424,6 +425,110 @@ START_TEST(a_fast_stage_makes_the_bead_escape) {
 }
 END_TEST
 
+/* The trapped bead's thermal motion has the statistics of the continuous process at the
+ * world's 0.5 ms step: variance k_B T / kappa and corner frequency kappa / (2 pi gamma),
+ * gamma wall-corrected at the focus's height (physics.md section 6). 200 000 steps
+ * (100 s) give the variance to 1.3 % and f_c (from the lag-1 correlation,
+ * rho = exp(-2 pi f_c dt)) to 1 % standard error; the tolerances are 4 %, about 3 SE. The
+ * Euler-Maruyama step it replaced gives 6 % more variance and an f_c 6 % high here. */
+START_TEST(the_trapped_beads_motion_has_the_exact_variance_and_corner_frequency) {
+    otf_sim_world *world = manual_world("thermal");
+    const double focus[3] = {10, 10, 5}, dt_s = 0.0005, kT_pN_um = 1.380649e-5 * 293.15;
+    const int steps = 200000;
+    double xyz[3], eta = 0, gamma0 = 0, faxen = 0, sum = 0, sum2 = 0, lag = 0, previous = 0;
+    int32_t id = 0;
+    int i;
+    OTF_ASSERT_OK(otf_sim_world_add_sphere(world, 1, OTF_SPHERE_MOBILE, focus, 1.75));
+    OTF_ASSERT_OK(otf_sim_world_trap(&id, world));
+    ck_assert_int_eq(id, 1);
+    OTF_ASSERT_OK(otf_sim_world_advance(world, 0.1)); /* 25 relaxation times */
+    for (i = 0; i < steps; ++i) {
+        OTF_ASSERT_OK(otf_sim_world_advance(world, dt_s));
+        OTF_ASSERT_OK(otf_sim_world_bead(xyz, 1, &id, world));
+        ck_assert_int_eq(id, 1);
+        xyz[0] -= focus[0];
+        sum += xyz[0];
+        sum2 += xyz[0] * xyz[0];
+        if (i > 0) lag += xyz[0] * previous;
+        previous = xyz[0];
+    }
+    {
+        const double mean = sum / steps, variance = sum2 / steps - mean * mean;
+        const double rho = (lag / (steps - 1) - mean * mean) / variance;
+        const double corner_hz = -log(rho) / (2 * M_PI * dt_s);
+        double expected_hz;
+        OTF_ASSERT_OK(otf_physics_water_viscosity(&eta, 20));
+        OTF_ASSERT_OK(otf_physics_stokes_drag(&gamma0, 1.75, eta));
+        OTF_ASSERT_OK(otf_physics_wall_factor(&faxen, OTF_WALL_PARALLEL, 1.75, focus[2]));
+        expected_hz = 10 / (2 * M_PI * gamma0 * faxen);
+        ck_assert_msg(fabs(variance / (kT_pN_um / 10) - 1) < 0.04, "variance %g um^2, k_B T / kappa %g", variance,
+                      kT_pN_um / 10);
+        ck_assert_msg(fabs(corner_hz / expected_hz - 1) < 0.04, "f_c %g Hz, kappa / (2 pi gamma) %g Hz", corner_hz,
+                      expected_hz);
+    }
+    otf_sim_world_free(world);
+}
+END_TEST
+
+/* A frame is the scene averaged over its exposure, as a camera integrates it: the trapped
+ * bead's position seen in 4 ms exposures has the variance of an Ornstein-Uhlenbeck
+ * process averaged over them, sigma^2 2 (x - 1 + e^-x) / x^2 with x = 2 pi f_c E (Wong and
+ * Halvorsen 2006; physics.md section 6), 0.74 sigma^2 here. A frame of the instant at
+ * mid-exposure shows all of sigma^2 (37 % more here). 2000 frames give the variance to
+ * about 3.3 %; the tolerance is 10 % (at SNR 2000 vision adds well under 1 %). A sanitizer
+ * build, where vision is 30 times slower, takes 500 frames (6.6 %) within 20 %. */
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define BLUR_FRAMES 500
+#define BLUR_TOLERANCE 0.2
+#else
+#define BLUR_FRAMES 2000
+#define BLUR_TOLERANCE 0.1
+#endif
+START_TEST(the_camera_averages_the_scene_over_its_exposure) {
+    otf_sim_world *world = manual_world("blur");
+    otf_camera *camera = NULL;
+    otf_vision *vision = NULL;
+    otf_camera_frame info;
+    static uint16_t pixels[64 * 64];
+    const double focus[3] = {10, 10, 5}, exposure_s = 0.004, kT_pN_um = 1.380649e-5 * 293.15;
+    const int frames = BLUR_FRAMES;
+    double eta = 0, gamma0 = 0, faxen = 0, sum = 0, sum2 = 0;
+    int32_t id = 0;
+    int i;
+    OTF_ASSERT_OK(otf_sim_world_add_sphere(world, 1, OTF_SPHERE_MOBILE, focus, 1.75));
+    OTF_ASSERT_OK(otf_sim_world_trap(&id, world));
+    ck_assert_int_eq(id, 1);
+    OTF_ASSERT_OK(otf_camera_open(&camera, "sim:?world=blur&fps=250&exposure_s=0.004&roi=18,18,64,64&snr=2000", NULL));
+    OTF_ASSERT_OK(otf_vision_new(&vision, NULL));
+    info.struct_size = sizeof info;
+    for (i = 0; i < frames; ++i) {
+        otf_sphere found;
+        size_t count = 0;
+        OTF_ASSERT_OK(otf_camera_grab_frame(pixels, sizeof pixels, OTF_PIXEL_GRAY16, &info, camera));
+        OTF_ASSERT_OK(otf_vision_detect(&count, vision, pixels, 64, 64, 64 * 2, OTF_PIXEL_GRAY16));
+        ck_assert_uint_eq(count, 1);
+        found.struct_size = sizeof found;
+        OTF_ASSERT_OK(otf_vision_spheres(&found, 1, vision, sizeof found));
+        sum += found.x_px * 0.2;
+        sum2 += found.x_px * 0.2 * found.x_px * 0.2;
+    }
+    {
+        const double variance = sum2 / frames - (sum / frames) * (sum / frames);
+        double x, averaged;
+        OTF_ASSERT_OK(otf_physics_water_viscosity(&eta, 20));
+        OTF_ASSERT_OK(otf_physics_stokes_drag(&gamma0, 1.75, eta));
+        OTF_ASSERT_OK(otf_physics_wall_factor(&faxen, OTF_WALL_PARALLEL, 1.75, focus[2]));
+        x = 10 / (gamma0 * faxen) * exposure_s; /* 2 pi f_c E */
+        averaged = kT_pN_um / 10 * 2 * (x - 1 + exp(-x)) / (x * x);
+        ck_assert_msg(fabs(variance / averaged - 1) < BLUR_TOLERANCE, "variance %g um^2 in %g s exposures, averaged OU %g, instant %g",
+                      variance, exposure_s, averaged, kT_pN_um / 10);
+    }
+    otf_vision_free(vision);
+    otf_camera_free(camera);
+    otf_sim_world_free(world);
+}
+END_TEST
+
 /* A world lives while anything holds it; its name is free again afterwards. */
 START_TEST(worlds_are_shared_by_name_and_released) {
     otf_sim_world *world = NULL, *again = NULL;
@@ -608,7 +713,11 @@ END_TEST
 int main(void) {
     Suite *suite = suite_create("sim");
     TCase *tc = tcase_create("sim");
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+    tcase_set_timeout(tc, 300); /* the thermal and camera tests are 30 times slower there */
+#else
     tcase_set_timeout(tc, 60);
+#endif
     tcase_add_test(tc, a_stage_move_shifts_the_picture);
     tcase_add_test(tc, exposure_times_are_monotonic_and_right);
     tcase_add_test(tc, real_time_frames_are_on_the_monotonic_clock);
@@ -617,6 +726,8 @@ int main(void) {
     tcase_add_test(tc, the_stream_reports_measured_positions_with_their_times);
     tcase_add_test(tc, the_world_traps_releases_binds_and_lets_escape);
     tcase_add_test(tc, a_fast_stage_makes_the_bead_escape);
+    tcase_add_test(tc, the_trapped_beads_motion_has_the_exact_variance_and_corner_frequency);
+    tcase_add_test(tc, the_camera_averages_the_scene_over_its_exposure);
     tcase_add_test(tc, worlds_are_shared_by_name_and_released);
     tcase_add_test(tc, driver_failures_reach_otf_last_error);
     tcase_add_test(tc, bad_sim_uris_and_specimens_are_refused);

@@ -37,8 +37,8 @@ START_TEST(haptic_loop_from_the_readme) {
     OTF_ASSERT_OK(otf_governor_new(&governor, stage, NULL));
     OTF_ASSERT_OK(otf_guidance_engage(guidance, 0.0));
 
-    /* 4: 1 s of 1 kHz ticks; the hand pushes the stylus at 108 mm/s, past the 70 mm/s
-     * that the stage may follow. */
+    /* 4: 1 s of 1 kHz ticks; the hand pushes the stylus at 108 mm/s, past the 56.5 mm/s
+     * (33.92 um/s) that the stage may follow. */
     for (tick = 1; tick <= 1000; ++tick) {
         const double t = tick * 1e-3;
         double stylus_mm[3], target[3], before[3], v_mm_s[3] = {-100.0, 40.0, 0.0};
@@ -57,8 +57,9 @@ START_TEST(haptic_loop_from_the_readme) {
                                              values[2] * values[2]));
         saw |= gflags;
     }
-    /* The governor held the stage to 42.4 um/s; the force stayed within the 2 N cap. */
-    ck_assert_double_le(max_step_um, 42.4e-3 * (1 + 1e-12));
+    /* The governor held the stage to its default 33.92 um/s; the force stayed within the 2 N
+     * cap. */
+    ck_assert_double_le(max_step_um, 33.92e-3 * (1 + 1e-12));
     ck_assert_double_le(max_force_N, 2.0 + 1e-12);
     ck_assert_double_gt(max_force_N, 0.01);
     ck_assert_uint_eq(governor_saw, OTF_GOVERNOR_SPEED_LIMITED);
@@ -102,7 +103,7 @@ START_TEST(teleop_loop_flat_equals_struct) {
     otf_governor *gov[2] = {NULL, NULL};
     otf_teleop *tele[2] = {NULL, NULL};
     const double anchor[3] = {20, 20, 1.9}, trapped[3] = {35, 12, 1.9}, start[3] = {40, 40, 40};
-    const double angles[2] = {0.0, 180.0}, zero[3] = {0, 0, 0};
+    const double angles[2] = {0.0, 180.0}, zero[3] = {0, 0, 0}, beam[3] = {75, 52, 41.9};
     double values[OTF_TELEOP_FLAT_COUNT];
     uint32_t flags, saw = 0;
     char buf[256];
@@ -118,7 +119,8 @@ START_TEST(teleop_loop_flat_equals_struct) {
     for (k = 0; k < 2; ++k) {
         OTF_ASSERT_OK(otf_guidance_new(&g[k], scene, frames, NULL));
         OTF_ASSERT_OK(otf_governor_new(&gov[k], start, NULL));
-        OTF_ASSERT_OK(otf_teleop_new(&tele[k], g[k], gov[k], frames, NULL));
+        /* The flat constructor: the beam position, the other options at their defaults. */
+        OTF_ASSERT_OK(otf_teleop_new_flat(&tele[k], g[k], gov[k], frames, beam));
         OTF_ASSERT_OK(otf_teleop_engage(tele[k], zero, 0.0));
     }
     for (tick = 1; tick <= 400; ++tick) {
@@ -157,7 +159,7 @@ START_TEST(teleop_loop_flat_equals_struct) {
         const double bad[3] = {NAN, 0, 0};
         double held[3];
         OTF_ASSERT_OK(otf_governor_position(held, gov[1]));
-        ck_assert_int_eq(otf_teleop_tick_flat(values, OTF_TELEOP_FLAT_COUNT, &flags, tele[1], 0, 0.5,
+        ck_assert_int_eq(otf_teleop_tick_flat(values, OTF_TELEOP_FLAT_COUNT, &flags, tele[1], 0, 0.401,
                                               bad, zero, 0, 0, 0), OTF_E_INVALID_ARG);
         ck_assert(values[0] == 0 && values[1] == 0 && values[2] == 0);
         ck_assert(flags & OTF_TELEOP_FAULTED);

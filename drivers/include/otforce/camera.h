@@ -117,6 +117,31 @@ typedef struct otf_camera_frame {
 OTF_API int otf_camera_grab_frame(void *out_pixels, size_t out_capacity, int32_t pixel_format,
                                   otf_camera_frame *out_frame, otf_camera *camera);
 
+/* Where otf_camera_grab_frame_gray8() and _gray16() put each field of otf_camera_frame. */
+typedef enum otf_camera_frame_flat {
+    OTF_CAMERA_FRAME_FLAT_EXPOSURE_TIME = 0, /* exposure_time_s: give it to the session */
+    OTF_CAMERA_FRAME_FLAT_EXPOSURE = 1,      /* exposure_s */
+    OTF_CAMERA_FRAME_FLAT_SOURCE_TIME = 2,   /* source_time_s */
+    OTF_CAMERA_FRAME_FLAT_INDEX = 3,
+    OTF_CAMERA_FRAME_FLAT_DROPPED = 4,
+    OTF_CAMERA_FRAME_FLAT_TIMING = 5,        /* otf_camera_timing */
+    OTF_CAMERA_FRAME_FLAT_ORIGIN_X = 6,      /* origin_x_px */
+    OTF_CAMERA_FRAME_FLAT_ORIGIN_Y = 7,      /* origin_y_px */
+    OTF_CAMERA_FRAME_FLAT_COUNT = 8          /* the array length out_capacity must reach */
+} otf_camera_frame_flat;
+
+/* otf_camera_grab_frame() at 8 or 16 bits into a contiguous frame of pixel_count pixels
+ * (LabVIEW: a 2-D U8 or U16 array of height rows of width, pixel_count at least width *
+ * height), and what is known about the frame as OTF_CAMERA_FRAME_FLAT_COUNT doubles
+ * (counts exact below 2^53). The capacities are checked before the grab, so a refused
+ * call takes no frame from the source. */
+OTF_API int otf_camera_grab_frame_gray8(uint8_t *out_pixels, size_t pixel_count,
+                                        double *out_values, size_t out_capacity,
+                                        otf_camera *camera);
+OTF_API int otf_camera_grab_frame_gray16(uint16_t *out_pixels, size_t pixel_count,
+                                         double *out_values, size_t out_capacity,
+                                         otf_camera *camera);
+
 /* The source's own depth: OTF_PIXEL_GRAY8 (8) or OTF_PIXEL_GRAY16 (16), as in
  * otforce/vision.h's otf_pixel_format; otf_camera_grab_frame at this depth copies the
  * source's values unchanged. */

@@ -6,6 +6,7 @@
 #define OTFORCE_DRIVERS_H
 
 #include "otforce/camera.h"
+#include "otforce/detector.h"
 #include "otforce/device.h"
 #include "otforce/haptic.h"
 #include "otforce/sim.h"

@@ -129,6 +129,26 @@ OTF_API int otf_stage_stream_stats(uint64_t *out_targets, uint64_t *out_moves,
 OTF_API int otf_stage_stream_status_get(otf_stage_stream_status *out_status,
                                         const otf_stage *stage);
 
+/* Where otf_stage_stream_status_flat() puts each field of otf_stage_stream_status. */
+typedef enum otf_stage_status_flat {
+    OTF_STAGE_STATUS_FLAT_MEASURED = 0,     /* 1 once a position has been read, else 0 */
+    OTF_STAGE_STATUS_FLAT_MEASURED_XYZ = 1, /* measured_xyz_um, 3 values */
+    OTF_STAGE_STATUS_FLAT_MEASURED_TIME = 4,
+    OTF_STAGE_STATUS_FLAT_MEASURED_AGE = 5,
+    OTF_STAGE_STATUS_FLAT_MEASUREMENTS = 6,
+    OTF_STAGE_STATUS_FLAT_ACKED_XYZ = 7,    /* acked_xyz_um, 3 values */
+    OTF_STAGE_STATUS_FLAT_ACKED_TIME = 10,
+    OTF_STAGE_STATUS_FLAT_COMMAND_AGE = 11,
+    OTF_STAGE_STATUS_FLAT_BUSY = 12,
+    OTF_STAGE_STATUS_FLAT_NOW = 13,
+    OTF_STAGE_STATUS_FLAT_COUNT = 14        /* the array length out_capacity must reach */
+} otf_stage_status_flat;
+
+/* otf_stage_stream_status_get() into OTF_STAGE_STATUS_FLAT_COUNT doubles at the offsets
+ * above (LabVIEW; counts are exact below 2^53). The same lock and the same rules. */
+OTF_API int otf_stage_stream_status_flat(double *out_values, size_t out_capacity,
+                                         const otf_stage *stage);
+
 /* Stops the stream thread after the move in flight, if any; a stopped stream is a no-op. */
 OTF_API int otf_stage_stream_stop(otf_stage *stage);
 

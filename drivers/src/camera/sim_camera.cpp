@@ -1,5 +1,5 @@
-// The sim: camera: frames of a simulated world (otforce/sim.h) as the stage held it at the
-// middle of each exposure, rendered by the vision library's synthetic camera
+// The sim: camera: frames of a simulated world (otforce/sim.h), each the world averaged
+// over its exposure (sim/rig.hpp), rendered by the vision library's synthetic camera
 // (otforce/vision.h) with new shot and read noise in every frame, at the world's pace.
 #include <cmath>
 #include <sstream>

@@ -1,4 +1,6 @@
 // C entry points of otforce/camera.h.
+#include <algorithm>
+
 #include "camera/camera.hpp"
 #include "capi/guard.hpp"
 #include "capi/device_args.hpp"
@@ -93,6 +95,48 @@ OTF_API int otf_camera_grab_frame(void* out_pixels, size_t out_capacity, int32_t
         if (out_frame != nullptr)
             otf::write_options("otf_camera_frame", out_frame, out_frame->struct_size, frame, frame_fields());
     });
+}
+
+}  // extern "C"
+
+namespace {
+
+// The flat grabs: pixel_count pixels of pixel_format, the frame's facts as doubles.
+int grab_flat(const char* function, void* out_pixels, size_t pixel_count, int32_t pixel_format,
+              double* out_values, size_t out_capacity, otf_camera* camera) {
+    return otf::capi::guard(function, otf::capi::error_of(camera), [&] {
+        otf::capi::require("camera", camera);
+        otf::capi::require("out_pixels", out_pixels);
+        otf::drivers::require_flat(out_values, out_capacity, OTF_CAMERA_FRAME_FLAT_COUNT,
+                                   "OTF_CAMERA_FRAME_FLAT_COUNT");
+        const size_t width = static_cast<size_t>(camera->camera.width());
+        const size_t height = static_cast<size_t>(camera->camera.height());
+        if (pixel_count < width * height)
+            throw otf::Error(OTF_E_CAPACITY, "pixel_count is " + std::to_string(pixel_count) + "; a frame of " +
+                                                 std::to_string(width) + " x " + std::to_string(height) + " needs " +
+                                                 std::to_string(width * height) + " pixels");
+        const otf_camera_frame f = camera->camera.grab(out_pixels, pixel_format);
+        const double values[OTF_CAMERA_FRAME_FLAT_COUNT] = {
+            f.exposure_time_s,           f.exposure_s,
+            f.source_time_s,             static_cast<double>(f.index),
+            static_cast<double>(f.dropped), static_cast<double>(f.timing),
+            static_cast<double>(f.origin_x_px), static_cast<double>(f.origin_y_px)};
+        std::copy(values, values + OTF_CAMERA_FRAME_FLAT_COUNT, out_values);
+    });
+}
+
+}  // namespace
+
+extern "C" {
+
+OTF_API int otf_camera_grab_frame_gray8(uint8_t* out_pixels, size_t pixel_count, double* out_values,
+                                        size_t out_capacity, otf_camera* camera) {
+    return grab_flat(__func__, out_pixels, pixel_count, OTF_PIXEL_GRAY8, out_values, out_capacity, camera);
+}
+
+OTF_API int otf_camera_grab_frame_gray16(uint16_t* out_pixels, size_t pixel_count, double* out_values,
+                                         size_t out_capacity, otf_camera* camera) {
+    return grab_flat(__func__, out_pixels, pixel_count, OTF_PIXEL_GRAY16, out_values, out_capacity, camera);
 }
 
 OTF_API int otf_camera_pixel_format(int32_t* out_format, const otf_camera* camera) {

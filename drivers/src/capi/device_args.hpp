@@ -23,6 +23,18 @@ inline double* require_points(const char* name, double* out, std::size_t capacit
 
 inline Xyz read_xyz(const double* xyz) { return {xyz[0], xyz[1], xyz[2]}; }
 
+// A flat record (the LabVIEW calls): out_values must hold at least `count` doubles, checked
+// before the device is touched, so a refused call consumes no frame or sample.
+inline double* require_flat(double* out_values, std::size_t out_capacity, std::size_t count,
+                            const char* count_name) {
+    if (out_values == nullptr) throw Error(OTF_E_NULL, "out_values is NULL");
+    if (out_capacity < count)
+        throw Error(OTF_E_CAPACITY, "out_values holds " + std::to_string(out_capacity) +
+                                        " values; " + count_name + " = " + std::to_string(count) +
+                                        " are needed");
+    return out_values;
+}
+
 // snprintf-style copy of text into a caller's buffer; returns the full length.
 inline int copy_text(char* buf, std::size_t buf_len, const std::string& text) {
     if (buf != nullptr && buf_len > 0) {

@@ -1,4 +1,6 @@
 // C entry points of otforce/stage.h.
+#include <algorithm>
+
 #include "capi/guard.hpp"
 #include "capi/device_args.hpp"
 #include "otforce/stage.h"
@@ -46,6 +48,26 @@ const std::array<otf::FieldSpan, 12>& status_fields() {
         OTF_FIELD(otf_stage_stream_status, command_age_s),  OTF_FIELD(otf_stage_stream_status, busy),
         OTF_FIELD(otf_stage_stream_status, reserved0),      OTF_FIELD(otf_stage_stream_status, now_s)};
     return fields;
+}
+
+// What the stream thread knows, as otf_stage_stream_status (one lock, no device I/O).
+otf_stage_stream_status stream_status_of(const otf_stage* stage) {
+    const otf::drivers::StreamStatus s = stage->stage.stream_status();
+    otf_stage_stream_status out{};
+    out.struct_size = sizeof out;
+    out.measured = s.measured_um ? 1 : 0;
+    if (s.measured_um) {
+        otf::drivers::write_xyz(out.measured_xyz_um, *s.measured_um);
+        out.measured_time_s = s.measured_time_s;
+        out.measured_age_s = s.now_s - s.measured_time_s;
+    }
+    out.measurements = s.measurements;
+    otf::drivers::write_xyz(out.acked_xyz_um, s.acked_um);
+    out.acked_time_s = s.acked_time_s;
+    out.command_age_s = s.command_age_s;
+    out.busy = s.busy ? 1 : 0;
+    out.now_s = s.now_s;
+    return out;
 }
 
 }  // namespace
@@ -149,22 +171,23 @@ OTF_API int otf_stage_stream_status_get(otf_stage_stream_status* out_status, con
     return otf::capi::guard(__func__, otf::capi::error_of(stage), [&] {
         otf::capi::require("out_status", out_status);
         otf::check_struct_size("otf_stage_stream_status", out_status->struct_size, status_fields());
-        const otf::drivers::StreamStatus s = otf::capi::require("stage", stage)->stage.stream_status();
-        otf_stage_stream_status out{};
-        out.struct_size = sizeof out;
-        out.measured = s.measured_um ? 1 : 0;
-        if (s.measured_um) {
-            otf::drivers::write_xyz(out.measured_xyz_um, *s.measured_um);
-            out.measured_time_s = s.measured_time_s;
-            out.measured_age_s = s.now_s - s.measured_time_s;
-        }
-        out.measurements = s.measurements;
-        otf::drivers::write_xyz(out.acked_xyz_um, s.acked_um);
-        out.acked_time_s = s.acked_time_s;
-        out.command_age_s = s.command_age_s;
-        out.busy = s.busy ? 1 : 0;
-        out.now_s = s.now_s;
+        const otf_stage_stream_status out = stream_status_of(otf::capi::require("stage", stage));
         otf::write_options("otf_stage_stream_status", out_status, out_status->struct_size, out, status_fields());
+    });
+}
+
+OTF_API int otf_stage_stream_status_flat(double* out_values, size_t out_capacity, const otf_stage* stage) {
+    return otf::capi::guard(__func__, otf::capi::error_of(stage), [&] {
+        otf::capi::require("stage", stage);
+        otf::drivers::require_flat(out_values, out_capacity, OTF_STAGE_STATUS_FLAT_COUNT,
+                                   "OTF_STAGE_STATUS_FLAT_COUNT");
+        const otf_stage_stream_status s = stream_status_of(stage);
+        const double values[OTF_STAGE_STATUS_FLAT_COUNT] = {
+            static_cast<double>(s.measured), s.measured_xyz_um[0], s.measured_xyz_um[1], s.measured_xyz_um[2],
+            s.measured_time_s, s.measured_age_s, static_cast<double>(s.measurements), s.acked_xyz_um[0],
+            s.acked_xyz_um[1], s.acked_xyz_um[2], s.acked_time_s, s.command_age_s, static_cast<double>(s.busy),
+            s.now_s};
+        std::copy(values, values + OTF_STAGE_STATUS_FLAT_COUNT, out_values);
     });
 }
 

@@ -164,6 +164,7 @@ private:
         const std::string shown = device.empty() ? std::string("default device") : device;
         if (device_ == hd_invalid_handle || e.errorCode != 0)
             throw Error(OTF_E_IO, "openhaptics: hdInitDevice('" + shown + "') failed: " + hd_error_text(e));
+        HDenum calibration = hd_calibration_ok;
         try {
             const char* model = hd_get_string_(hd_device_model_type);  // O3
             info_.push_back({"device_name", shown});
@@ -188,7 +189,7 @@ private:
             hd_start_scheduler_();  // O8
             running_ = true;
             check("hdStartScheduler");
-            wait_for_calibration();
+            calibration = wait_for_calibration();
         } catch (...) {
             stop();
             throw;
@@ -197,11 +198,12 @@ private:
         info_.push_back({"nominal_max_damping_N_s_per_mm", std::to_string(limits_.damping_N_s_per_mm)});
         info_.push_back({"nominal_max_stiffness_N_per_mm", std::to_string(limits_.stiffness_N_per_mm)});
         info_.push_back({"calibration_style", std::to_string(calibration_style_)});
-        info_.push_back({"calibration", calibration_text(calibration_)});
+        info_.push_back({"calibration", calibration_text(calibration)});
     }
 
-    // O10: open waits for the servo loop's first calibration status.
-    void wait_for_calibration() {
+    // O10: open waits for the servo loop's first calibration status, and returns it (read
+    // under the lock: the servo thread writes it every tick).
+    HDenum wait_for_calibration() {
         std::unique_lock<std::mutex> lock(mutex_);
         if (!ticked_.wait_for(lock, std::chrono::duration<double>(timeout_s_), [&] { return ticks_ > 0; }))
             throw Error(OTF_E_STALLED, "openhaptics: the servo loop did not run within " +
@@ -209,6 +211,7 @@ private:
         if (calibration_ == hd_calibration_needs_manual_input)
             throw Error(OTF_E_DEVICE, "openhaptics: the device needs calibrating: put the stylus in "
                                       "its inkwell and open it again (HD_CALIBRATION_NEEDS_MANUAL_INPUT)");
+        return calibration_;
     }
 
     // O14: zero force, two ticks for the servo to take it (bounded), then shut down.

@@ -93,15 +93,49 @@ void Rig::push_event(double time_s, std::int32_t kind, std::int32_t sphere, std:
     events_.push_back(RigEvent{kind, sphere, anchor, time_s, at});
 }
 
-void Rig::record_exposures(double up_to_s) {
+// The state after a step stands for the physics' time within half a step of it: each
+// exposure window [mid - E/2, mid + E/2] takes every state weighted by that cell's overlap
+// with the window, so a frame shows where the spheres were on average while it was
+// exposed (the camera-averaging of Wong and Halvorsen, Opt. Express 14, 12517 (2006),
+// physics.md section 6) and a zero exposure the state nearest its instant.
+void Rig::record_exposures() {
+    const double cell_start = time_s_ - 0.5 * step_s, cell_end = time_s_ + 0.5 * step_s;
+    std::vector<otf::sim::WorldSphere> now;  // read once, for every camera that needs it
     for (Camera& c : cameras_) {
         if (!c.attached) continue;
-        for (double mid = c.first_s + static_cast<double>(c.next_index) * c.period_s; mid <= up_to_s;
-             mid = c.first_s + static_cast<double>(c.next_index) * c.period_s) {
-            c.recorded.push_back(Exposure{c.next_index, mid, stage_at(mid), world_.spheres()});
+        for (;;) {
+            const double mid = c.first_s + static_cast<double>(c.next_index) * c.period_s;
+            const double start = mid - 0.5 * c.exposure_s, end = mid + 0.5 * c.exposure_s;
+            const double overlap = std::min(cell_end, end) - std::max({cell_start, c.covered_s, start});
+            if (overlap > 0 || (c.exposure_s == 0 && mid <= cell_end)) {
+                if (now.empty()) now = world_.spheres();
+                // A sphere added during the exposure: it is the part from here on.
+                if (c.centre_sums.size() != now.size()) {
+                    c.centre_sums.assign(now.size(), Eigen::Vector3d::Zero());
+                    c.stage_sum.setZero();
+                    c.weight_s = 0;
+                }
+                const double w = std::max(overlap, 0.0);
+                for (std::size_t i = 0; i < now.size(); ++i) c.centre_sums[i] += w * now[i].position_um;
+                c.stage_sum += w * stage_at(time_s_);
+                c.weight_s += w;
+            }
+            if (end > cell_end) break;
+            // The exposure is over: its average (the state itself if it had no weight).
+            if (now.empty()) now = world_.spheres();
+            Exposure e{c.next_index, mid, stage_at(time_s_), now};
+            if (c.weight_s > 0 && c.centre_sums.size() == now.size()) {
+                e.stage_um = c.stage_sum / c.weight_s;
+                for (std::size_t i = 0; i < now.size(); ++i) e.spheres[i].position_um = c.centre_sums[i] / c.weight_s;
+            }
+            c.recorded.push_back(std::move(e));
             if (c.recorded.size() > exposures_kept) c.recorded.pop_front();
             ++c.next_index;
+            c.centre_sums.clear();
+            c.stage_sum.setZero();
+            c.weight_s = 0;
         }
+        c.covered_s = std::max(c.covered_s, cell_end);
     }
 }
 
@@ -136,11 +170,18 @@ void Rig::step_to(double time_s) {
         world_.diffuse_free(skipped);
         time_s_ += skipped;
         for (Camera& c : cameras_)
-            if (c.attached && time_s_ > c.first_s)
-                c.next_index = std::max(c.next_index, static_cast<std::uint64_t>(std::ceil((time_s_ - c.first_s) / c.period_s)));
+            if (c.attached && time_s_ > c.first_s) {
+                const auto next = static_cast<std::uint64_t>(std::ceil((time_s_ - c.first_s) / c.period_s));
+                if (next > c.next_index) {  // the exposures skipped, and the open one with them
+                    c.next_index = next;
+                    c.centre_sums.clear();
+                    c.stage_sum.setZero();
+                    c.weight_s = 0;
+                }
+            }
     }
     while (time_s_ + step_s <= time_s + 1e-9) {
-        record_exposures(time_s_ + 0.5 * step_s);
+        record_exposures();
         const double next = time_s_ + step_s;
         if (hand_) step_hand(next);
         const std::int32_t bead = world_.trapped_id();
@@ -151,7 +192,7 @@ void Rig::step_to(double time_s) {
         push_event(time_s_, event == otf::sim::WorldEvent::bound ? OTF_SIM_EVENT_BOUND : OTF_SIM_EVENT_ESCAPED, bead, s.bound_to,
                    s.position_um);
     }
-    record_exposures(time_s_ + 0.5 * step_s);
+    record_exposures();
 }
 
 void Rig::attach_stage(const StageParams& params) {
@@ -226,6 +267,7 @@ int Rig::attach_camera(double fps, double exposure_s) {
     // Frame 0's exposure starts now: its middle lies half an exposure on (at least one step,
     // so that it is recorded by a step still to come).
     c.first_s = time_s_ + std::max(0.5 * exposure_s, step_s);
+    c.covered_s = time_s_;
     for (std::size_t slot = 0; slot < cameras_.size(); ++slot)
         if (!cameras_[slot].attached) {
             cameras_[slot] = std::move(c);
@@ -343,6 +385,16 @@ void Rig::show(std::uint32_t screen) {
         h.engaged = false;
         h.reach_mm = h.model.position_mm();
     }
+}
+
+Rig::BeadOffset Rig::bead_offset() {
+    const double t = now();
+    std::lock_guard<PiMutex> lock(mutex_);
+    step_to(t);
+    BeadOffset out{time_s_, std::nullopt};
+    const std::int32_t id = world_.trapped_id();
+    if (id != 0) out.offset_um = world_.position_um(id) - (options_.beam_camera_um - stage_at(time_s_));
+    return out;
 }
 
 std::optional<std::pair<std::int32_t, Eigen::Vector3d>> Rig::bead() {

@@ -32,7 +32,8 @@ struct RigOptions {
     double operator_um_per_mm = 0.6;  // physics.md section 2
 };
 
-// A camera's frame as the world was at the middle of its exposure.
+// A camera's frame: the world averaged over its exposure (time_s is its middle), as a
+// camera integrates a moving scene; a zero exposure is the instant.
 struct Exposure {
     std::uint64_t index = 0;
     double time_s = 0;
@@ -96,6 +97,13 @@ public:
     void set_goal(const Eigen::Vector3d& goal_um);
     void show(std::uint32_t screen);
     std::optional<std::pair<std::int32_t, Eigen::Vector3d>> bead();
+    // The trapped bead's offset from the beam's focus (sample frame, um) at the physics'
+    // newest step, and that step's time: what a position detector sees (none untrapped).
+    struct BeadOffset {
+        double time_s = 0;
+        std::optional<Eigen::Vector3d> offset_um;
+    };
+    BeadOffset bead_offset();
     otf::sim::WorldSphere sphere(std::int32_t id);
     std::size_t take_events(RigEvent* out, std::size_t capacity, std::uint64_t* dropped);
 
@@ -105,6 +113,11 @@ private:
         double period_s = 0, exposure_s = 0, first_s = 0;  // first_s: frame 0's mid-exposure
         std::uint64_t next_index = 0;                       // the next exposure to record
         std::deque<Exposure> recorded;                      // the newest few
+        // The open exposure's time-weighted sums of the stage and each sphere's centre,
+        // over the physics' time up to covered_s (each step's state counted once).
+        double covered_s = 0, weight_s = 0;
+        Eigen::Vector3d stage_sum = Eigen::Vector3d::Zero();
+        std::vector<Eigen::Vector3d> centre_sums;
     };
     struct Hand {
         otf::sim::Operator model;
@@ -120,7 +133,7 @@ private:
     double now_locked() const;    // now(), with mutex_ held
     void step_to(double time_s);  // with mutex_ held
     void step_hand(double time_s);
-    void record_exposures(double up_to_s);
+    void record_exposures();
     void push_event(double time_s, std::int32_t kind, std::int32_t sphere, std::int32_t anchor,
                     const Eigen::Vector3d& at);
     Eigen::Vector3d stage_at(double time_s) const;
