@@ -3,18 +3,24 @@
 set(OTF_PUBLIC_INCLUDE ${PROJECT_SOURCE_DIR}/libotforce/include)
 set(OTF_GENERATED_INCLUDE ${PROJECT_BINARY_DIR}/libotforce/include)
 
-# Interpreters load the library with dlopen; under the sanitizers the ASan runtime must be
-# loaded first, and the interpreters' own exit-time allocations are not ours to report.
+# Interpreters load the library with dlopen; under the sanitizers the sanitizer's runtime
+# (ASan's, or TSan's) must be loaded first, and the interpreters' own exit-time allocations
+# are not ours to report.
 # libstdc++ is preloaded too: ASan's __cxa_throw interceptor binds to it at start-up, and
 # python3 does not link it (otherwise every exception thrown in libotforce aborts).
 set(OTF_BINDING_ENV "OTFORCE_LIBRARY=$<TARGET_FILE:otforce>"
     "OTFORCE_DRIVERS_LIBRARY=$<TARGET_FILE:otforce_drivers>")
 if(OTF_SANITIZE)
-  execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libasan.so
-                  OUTPUT_VARIABLE OTF_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(OTF_TSAN)
+    set(OTF_SANITIZER_RUNTIME libtsan.so)
+  else()
+    set(OTF_SANITIZER_RUNTIME libasan.so)
+  endif()
+  execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=${OTF_SANITIZER_RUNTIME}
+                  OUTPUT_VARIABLE OTF_SANITIZER_LIBRARY OUTPUT_STRIP_TRAILING_WHITESPACE)
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
                   OUTPUT_VARIABLE OTF_LIBSTDCXX OUTPUT_STRIP_TRAILING_WHITESPACE)
-  list(APPEND OTF_BINDING_ENV "LD_PRELOAD=${OTF_LIBASAN}:${OTF_LIBSTDCXX}"
+  list(APPEND OTF_BINDING_ENV "LD_PRELOAD=${OTF_SANITIZER_LIBRARY}:${OTF_LIBSTDCXX}"
        "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 

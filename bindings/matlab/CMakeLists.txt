@@ -24,9 +24,12 @@ add_custom_command(
   OUTPUT ${OTF_MEX}
   COMMAND ${CMAKE_COMMAND} -E env "CFLAGS=-std=c99 -Wall -Wextra -pedantic -Werror -O2"
           ${OTF_MKOCTFILE} --mex -I${OTF_PUBLIC_INCLUDE} -I${OTF_GENERATED_INCLUDE}
+          -I${PROJECT_SOURCE_DIR}/drivers/include
+          -L$<TARGET_FILE_DIR:otforce_drivers> -lotforce_drivers
           -L$<TARGET_FILE_DIR:otforce> -lotforce -Wl,-rpath,$<TARGET_FILE_DIR:otforce>
+          -Wl,-rpath,$<TARGET_FILE_DIR:otforce_drivers>
           -o ${OTF_MEX} ${OTF_MEX_SOURCE}
-  DEPENDS ${OTF_MEX_SOURCE} otforce
+  DEPENDS ${OTF_MEX_SOURCE} otforce otforce_drivers
   COMMENT "Building the Octave MEX gateway otforce_mex.mex"
   VERBATIM)
 add_custom_target(otforce_mex ALL DEPENDS ${OTF_MEX})
@@ -38,7 +41,7 @@ if(BUILD_TESTING)
                    --eval ${OTF_OCTAVE_CODE})
   set_tests_properties(matlab.octave PROPERTIES LABELS matlab
                        ENVIRONMENT "${OTF_BINDING_ENV}"
-                       PASS_REGULAR_EXPRESSION "12 of 12 tests passed")
+                       PASS_REGULAR_EXPRESSION "15 of 15 tests passed")
   # The README's commands: install, build the MEX against the installed tree with
   # build_mex.m, and run the README's snippet with it.
   add_test(NAME matlab.installed

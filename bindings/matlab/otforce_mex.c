@@ -13,6 +13,8 @@
  * Errors are raised with the identifier otforce:<STATUS> (e.g. otforce:E_DOMAIN) and the
  * library's message - from the handle's own copy for calls on a handle.
  *
+ * It links libotforce and libotforce_drivers (the position detector of otforce/detector.h).
+ *
  * Builds with MATLAB's mex and with Octave's mkoctfile --mex (bindings/matlab/CMakeLists.txt).
  * Adding a module: write its handlers, add rows to `commands`, and for a new handle type a
  * kind with its free and last_error_copy functions in `kinds`.
@@ -24,6 +26,7 @@
 #include <time.h>
 
 #include "mex.h"
+#include "otforce/detector.h"
 #include "otforce/otforce.h"
 
 /* --- errors ------------------------------------------------------------------------- */
@@ -55,7 +58,7 @@ static void fail_arg(const char *command, const char *what) {
 
 /* --- handles ------------------------------------------------------------------------ */
 
-typedef enum { KIND_FRAMES, KIND_SCENE, KIND_GUIDANCE, KIND_GOVERNOR, KIND_TRAP, KIND_TELEOP, KIND_COUNT } kind_t;
+typedef enum { KIND_FRAMES, KIND_SCENE, KIND_GUIDANCE, KIND_GOVERNOR, KIND_TRAP, KIND_TELEOP, KIND_SESSION, KIND_DETECTOR, KIND_COUNT } kind_t;
 
 typedef struct {
     const char *name;
@@ -69,12 +72,16 @@ static void free_guidance(void *p) { otf_guidance_free((otf_guidance *)p); }
 static void free_governor(void *p) { otf_governor_free((otf_governor *)p); }
 static void free_trap(void *p) { otf_trap_free((otf_trap *)p); }
 static void free_teleop(void *p) { otf_teleop_free((otf_teleop *)p); }
+static void free_session(void *p) { otf_session_free((otf_session *)p); }
+static void free_detector(void *p) { otf_detector_free((otf_detector *)p); }
 static int copy_frames(char *b, size_t n, const void *p) { return otf_frames_last_error_copy(b, n, (const otf_frames *)p); }
 static int copy_scene(char *b, size_t n, const void *p) { return otf_scene_last_error_copy(b, n, (const otf_scene *)p); }
 static int copy_guidance(char *b, size_t n, const void *p) { return otf_guidance_last_error_copy(b, n, (const otf_guidance *)p); }
 static int copy_governor(char *b, size_t n, const void *p) { return otf_governor_last_error_copy(b, n, (const otf_governor *)p); }
 static int copy_trap(char *b, size_t n, const void *p) { return otf_trap_last_error_copy(b, n, (const otf_trap *)p); }
 static int copy_teleop(char *b, size_t n, const void *p) { return otf_teleop_last_error_copy(b, n, (const otf_teleop *)p); }
+static int copy_session(char *b, size_t n, const void *p) { return otf_session_last_error_copy(b, n, (const otf_session *)p); }
+static int copy_detector(char *b, size_t n, const void *p) { return otf_detector_last_error_copy(b, n, (const otf_detector *)p); }
 
 static const kind_info kinds[KIND_COUNT] = {
     {"frames", free_frames, copy_frames},
@@ -83,6 +90,8 @@ static const kind_info kinds[KIND_COUNT] = {
     {"governor", free_governor, copy_governor},
     {"trap", free_trap, copy_trap},
     {"teleop", free_teleop, copy_teleop},
+    {"session", free_session, copy_session},
+    {"detector", free_detector, copy_detector},
 };
 
 enum { SLOTS = 4096 };
@@ -90,7 +99,6 @@ typedef struct {
     void *ptr;          /* NULL when free */
     kind_t kind;
     uint64_t generation;
-    double uses[2];     /* ids of the handles this one uses while it lives (teleop), or 0 */
 } slot_t;
 static slot_t slots[SLOTS];
 static int at_exit_registered;
@@ -126,7 +134,6 @@ static mxArray *new_handle(kind_t kind, void *ptr) {
     slots[i].ptr = ptr;
     slots[i].kind = kind;
     slots[i].generation += 1;
-    slots[i].uses[0] = slots[i].uses[1] = 0;
     return mxCreateDoubleScalar((double)slots[i].generation * SLOTS + i + 1);
 }
 
@@ -152,21 +159,6 @@ static slot_t *find_slot(const char *command, const mxArray *a, kind_t kind, con
     snprintf(what, sizeof what, "%s is not an open otforce handle (freed already?)", name);
     fail_arg(command, what);
     return NULL;
-}
-
-/* Refuses a call on a handle that uses another one (a teleop its guidance and governor)
- * after that one was freed: the C handle would read freed memory. */
-static void require_uses(const char *command, const slot_t *s) {
-    int u;
-    for (u = 0; u < 2; ++u) {
-        const double id = s->uses[u];
-        const uint64_t k = (uint64_t)id - 1;
-        if (id == 0) continue;
-        if (slots[k % SLOTS].ptr == NULL || slots[k % SLOTS].generation != k / SLOTS)
-            mexErrMsgIdAndTxt("otforce:bad_argument",
-                              "otforce_mex('%s'): the %s handle this one uses was freed", command,
-                              u == 0 ? "guidance" : "governor");
-    }
 }
 
 /* Raises the status of a failed call: the handle's message when there is a handle. */
@@ -271,7 +263,7 @@ static mxArray *row3(const double v[3]) {
 
 /* --- option structs: MATLAB struct fields <-> C struct fields, by a table ------------ */
 
-typedef enum { F_DOUBLE, F_INT32, F_UINT32, F_DOUBLE3, F_SIZE } field_type;
+typedef enum { F_DOUBLE, F_INT32, F_UINT32, F_DOUBLE3, F_SIZE, F_UINT64 } field_type;
 typedef struct {
     const char *name;
     size_t offset;
@@ -392,7 +384,8 @@ static const field_t psd_fields[] = {
     FIELD(otf_psd_options, diode_alpha, F_DOUBLE),
     FIELD(otf_psd_options, diode_alpha_fixed, F_INT32),
     FIELD(otf_psd_options, units, F_INT32),
-    FIELD(otf_psd_options, viscosity_pa_s, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+    FIELD(otf_psd_options, viscosity_pa_s, F_DOUBLE),
+    FIELD(otf_psd_options, noise_floor, F_INT32), {NULL, 0, F_DOUBLE}};
 static const field_t psd_result_fields[] = {
     FIELD(otf_psd_result, converged, F_INT32),
     FIELD(otf_psd_result, block_count, F_INT32),
@@ -441,7 +434,115 @@ static const field_t teleop_fields[] = {
     FIELD(otf_teleop_options, beam_camera_um, F_DOUBLE3),
     FIELD(otf_teleop_options, haptic_stale_s, F_DOUBLE),
     FIELD(otf_teleop_options, stage_stale_s, F_DOUBLE),
-    FIELD(otf_teleop_options, camera_stale_s, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+    FIELD(otf_teleop_options, camera_stale_s, F_DOUBLE),
+    FIELD(otf_teleop_options, max_force_step_N, F_DOUBLE),
+    FIELD(otf_teleop_options, max_tick_gap_s, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t session_fields[] = {
+    FIELD(otf_session_options, engage_buttons, F_INT32),
+    FIELD(otf_session_options, beam_camera_um, F_DOUBLE3),
+    FIELD(otf_session_options, pixel_size_um, F_DOUBLE),
+    FIELD(otf_session_options, um_per_mm, F_DOUBLE),
+    FIELD(otf_session_options, travel_min_um, F_DOUBLE3),
+    FIELD(otf_session_options, travel_max_um, F_DOUBLE3),
+    FIELD(otf_session_options, max_speed_um_s, F_DOUBLE),
+    FIELD(otf_session_options, force_max_N, F_DOUBLE),
+    FIELD(otf_session_options, damping_N_s_per_mm, F_DOUBLE),
+    FIELD(otf_session_options, device_max_damping_N_s_per_mm, F_DOUBLE),
+    FIELD(otf_session_options, haptic_stale_s, F_DOUBLE),
+    FIELD(otf_session_options, stage_stale_s, F_DOUBLE),
+    FIELD(otf_session_options, camera_stale_s, F_DOUBLE),
+    FIELD(otf_session_options, period_s, F_DOUBLE),
+    FIELD(otf_session_options, max_force_step_N, F_DOUBLE),
+    FIELD(otf_session_options, max_tick_gap_s, F_DOUBLE),
+    FIELD(otf_session_options, max_faulted_share, F_DOUBLE),
+    FIELD(otf_session_options, bind_contact_s, F_DOUBLE),
+    FIELD(otf_session_options, max_latency_s, F_DOUBLE),
+    FIELD(otf_session_options, trap_capture_um, F_DOUBLE),
+    FIELD(otf_session_options, reacquire_um, F_DOUBLE),
+    FIELD(otf_session_options, confirm_frames, F_INT32),
+    FIELD(otf_session_options, escape_missed_frames, F_INT32),
+    FIELD(otf_session_options, max_missed_frames, F_INT32),
+    FIELD(otf_session_options, feedback_mode, F_INT32),
+    FIELD(otf_session_options, feedback_gain_N_per_pN, F_DOUBLE),
+    FIELD(otf_session_options, trap_stiffness_pN_per_um, F_DOUBLE3),
+    FIELD(otf_session_options, trap_escape_force_pN, F_DOUBLE),
+    FIELD(otf_session_options, trap_radius_um, F_DOUBLE),
+    FIELD(otf_session_options, trap_temperature_c, F_DOUBLE),
+    FIELD(otf_session_options, trap_height_um, F_DOUBLE),
+    FIELD(otf_session_options, detector_noise_um, F_DOUBLE),
+    FIELD(otf_session_options, trap_force_drift_pN_per_sqrt_s, F_DOUBLE),
+    FIELD(otf_session_options, bead_offset_stale_s, F_DOUBLE),
+    FIELD(otf_session_options, escape_warning_nonlinearity, F_DOUBLE),
+    FIELD(otf_session_options, escape_cue_amplitude_N, F_DOUBLE),
+    FIELD(otf_session_options, escape_cue_frequency_hz, F_DOUBLE),
+    FIELD(otf_session_options, escape_cue_duration_s, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t session_input_fields[] = {
+    FIELD(otf_session_input, buttons, F_INT32),
+    FIELD(otf_session_input, time_s, F_DOUBLE),
+    FIELD(otf_session_input, stylus_mm, F_DOUBLE3),
+    FIELD(otf_session_input, stylus_velocity_mm_s, F_DOUBLE3),
+    FIELD(otf_session_input, haptic_age_s, F_DOUBLE),
+    FIELD(otf_session_input, stage_age_s, F_DOUBLE),
+    FIELD(otf_session_input, stage_measured_um, F_DOUBLE3),
+    FIELD(otf_session_input, stage_measured_age_s, F_DOUBLE),
+    FIELD(otf_session_input, stage_measured, F_INT32),
+    FIELD(otf_session_input, haptic_status, F_INT32),
+    FIELD(otf_session_input, stage_status, F_INT32),
+    FIELD(otf_session_input, camera_status, F_INT32),
+    FIELD(otf_session_input, bead_offset_um, F_DOUBLE3),
+    FIELD(otf_session_input, bead_offset_time_s, F_DOUBLE),
+    FIELD(otf_session_input, bead_offset_measured, F_INT32), {NULL, 0, F_DOUBLE}};
+static const field_t session_output_fields[] = {
+    FIELD(otf_session_output, flags, F_UINT32),
+    FIELD(otf_session_output, force_N, F_DOUBLE3),
+    FIELD(otf_session_output, stage_target_um, F_DOUBLE3),
+    FIELD(otf_session_output, trapped_um, F_DOUBLE3),
+    FIELD(otf_session_output, field_N, F_DOUBLE3),
+    FIELD(otf_session_output, fixture_N, F_DOUBLE3),
+    FIELD(otf_session_output, drag_N, F_DOUBLE3),
+    FIELD(otf_session_output, lost_periods, F_UINT64),
+    FIELD(otf_session_output, trap_force_pN, F_DOUBLE3),
+    FIELD(otf_session_output, feedback_N, F_DOUBLE3), {NULL, 0, F_DOUBLE}};
+static const field_t session_summary_fields[] = {
+    FIELD(otf_session_summary, outcome, F_INT32),
+    FIELD(otf_session_summary, valid, F_INT32),
+    FIELD(otf_session_summary, invalid_reasons, F_UINT32),
+    FIELD(otf_session_summary, failed_device, F_INT32),
+    FIELD(otf_session_summary, failed_status, F_INT32),
+    FIELD(otf_session_summary, trapped_id, F_INT32),
+    FIELD(otf_session_summary, anchor_id, F_INT32),
+    FIELD(otf_session_summary, ticks, F_UINT64),
+    FIELD(otf_session_summary, trial_ticks, F_UINT64),
+    FIELD(otf_session_summary, faulted_ticks, F_UINT64),
+    FIELD(otf_session_summary, lost_periods, F_UINT64),
+    FIELD(otf_session_summary, late_ticks, F_UINT64),
+    FIELD(otf_session_summary, step_limited_ticks, F_UINT64),
+    FIELD(otf_session_summary, frames, F_UINT64),
+    FIELD(otf_session_summary, frames_refused, F_UINT64),
+    FIELD(otf_session_summary, events_dropped, F_UINT64),
+    FIELD(otf_session_summary, first_engage_s, F_DOUBLE),
+    FIELD(otf_session_summary, outcome_s, F_DOUBLE),
+    FIELD(otf_session_summary, last_tick_s, F_DOUBLE),
+    FIELD(otf_session_summary, faulted_share, F_DOUBLE),
+    FIELD(otf_session_summary, max_faulted_share, F_DOUBLE),
+    FIELD(otf_session_summary, max_force_step_N, F_DOUBLE),
+    FIELD(otf_session_summary, max_tick_gap_s, F_DOUBLE),
+    FIELD(otf_session_summary, bead_offsets, F_UINT64),
+    FIELD(otf_session_summary, bead_offsets_refused, F_UINT64),
+    FIELD(otf_session_summary, passivity_ticks, F_UINT64),
+    FIELD(otf_session_summary, escape_warnings, F_UINT64),
+    FIELD(otf_session_summary, filter_delay_s, F_DOUBLE),
+    FIELD(otf_session_summary, filter_noise_pN, F_DOUBLE),
+    FIELD(otf_session_summary, brownian_force_pN, F_DOUBLE),
+    FIELD(otf_session_summary, passivity_energy_mJ, F_DOUBLE),
+    FIELD(otf_session_summary, passivity_min_energy_mJ, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+static const field_t session_event_fields[] = {
+    FIELD(otf_session_event, kind, F_INT32),
+    FIELD(otf_session_event, device, F_INT32),
+    FIELD(otf_session_event, status, F_INT32),
+    FIELD(otf_session_event, sphere_id, F_INT32),
+    FIELD(otf_session_event, time_s, F_DOUBLE),
+    FIELD(otf_session_event, sequence, F_UINT64), {NULL, 0, F_DOUBLE}};
 static const field_t teleop_input_fields[] = {
     FIELD(otf_teleop_input, faults, F_UINT32),
     FIELD(otf_teleop_input, time_s, F_DOUBLE),
@@ -512,6 +613,7 @@ static void arg_options(const args_t *a, int i, const field_t *table, void *opts
             case F_UINT32: *(uint32_t *)dst = (uint32_t)arg_integer(&one, 0, name, 0, 4294967295.0); break;
             case F_DOUBLE3: arg_vec3(&one, 0, name, (double *)dst); break;
             case F_SIZE: *(size_t *)dst = (size_t)arg_integer(&one, 0, name, 0, 9007199254740992.0); break;
+            case F_UINT64: *(uint64_t *)dst = (uint64_t)arg_integer(&one, 0, name, 0, 9007199254740992.0); break;
         }
     }
 }
@@ -531,6 +633,7 @@ static mxArray *options_out(const field_t *table, const void *opts) {
             case F_INT32: v = mxCreateDoubleScalar(*(const int32_t *)src); break;
             case F_UINT32: v = mxCreateDoubleScalar(*(const uint32_t *)src); break;
             case F_SIZE: v = mxCreateDoubleScalar((double)*(const size_t *)src); break;
+            case F_UINT64: v = mxCreateDoubleScalar((double)*(const uint64_t *)src); break;
             default: v = row3((const double *)src); break;
         }
         mxSetFieldByNumber(s, 0, f, v);
@@ -576,7 +679,29 @@ static void cmd_constants(const args_t *a, mxArray *out[]) {
         {"PSD_UNITS_UM", OTF_PSD_UNITS_UM}, {"PSD_UNITS_NM", OTF_PSD_UNITS_NM},
         {"PSD_UNITS_VOLTS", OTF_PSD_UNITS_VOLTS},
         {"TELEOP_FAULT_HAPTIC", OTF_TELEOP_FAULT_HAPTIC}, {"TELEOP_FAULT_STAGE", OTF_TELEOP_FAULT_STAGE},
-        {"TELEOP_FAULT_CAMERA", OTF_TELEOP_FAULT_CAMERA},
+        {"TELEOP_FAULT_CAMERA", OTF_TELEOP_FAULT_CAMERA}, {"TELEOP_FAULT_LOOP", OTF_TELEOP_FAULT_LOOP},
+        {"TELEOP_STEP_LIMITED", OTF_TELEOP_STEP_LIMITED},
+        {"OUTCOME_RUNNING", OTF_OUTCOME_RUNNING}, {"OUTCOME_NEVER_RAN", OTF_OUTCOME_NEVER_RAN},
+        {"OUTCOME_BOUND", OTF_OUTCOME_BOUND}, {"OUTCOME_ESCAPED", OTF_OUTCOME_ESCAPED},
+        {"OUTCOME_TIME_LIMIT", OTF_OUTCOME_TIME_LIMIT}, {"OUTCOME_DEVICE_FAILURE", OTF_OUTCOME_DEVICE_FAILURE},
+        {"OUTCOME_INTERRUPTED", OTF_OUTCOME_INTERRUPTED},
+        {"FINISH_TIME_LIMIT", OTF_FINISH_TIME_LIMIT}, {"FINISH_INTERRUPTED", OTF_FINISH_INTERRUPTED},
+        {"FEEDBACK_GUIDANCE", OTF_FEEDBACK_GUIDANCE}, {"FEEDBACK_TRAP", OTF_FEEDBACK_TRAP},
+        {"FEEDBACK_BOTH", OTF_FEEDBACK_BOTH},
+        {"SESSION_TRAP_STALE", OTF_SESSION_TRAP_STALE},
+        {"SESSION_ESCAPE_WARNING", OTF_SESSION_ESCAPE_WARNING},
+        {"SESSION_PASSIVITY", OTF_SESSION_PASSIVITY},
+        {"INVALID_FAULTED_SHARE", OTF_INVALID_FAULTED_SHARE}, {"INVALID_DEVICE_LOST", OTF_INVALID_DEVICE_LOST},
+        {"INVALID_INTERRUPTED", OTF_INVALID_INTERRUPTED}, {"INVALID_NEVER_RAN", OTF_INVALID_NEVER_RAN},
+        {"INVALID_RUNNING", OTF_INVALID_RUNNING},
+        {"SESSION_LATE", OTF_SESSION_LATE}, {"SESSION_ESCAPED", OTF_SESSION_ESCAPED},
+        {"SESSION_BOUND", OTF_SESSION_BOUND}, {"SESSION_FINISHED", OTF_SESSION_FINISHED},
+        {"SESSION_NO_TASK", OTF_SESSION_NO_TASK},
+        {"EVENT_ENGAGED", OTF_EVENT_ENGAGED}, {"EVENT_DISENGAGED", OTF_EVENT_DISENGAGED},
+        {"EVENT_BOUND", OTF_EVENT_BOUND}, {"EVENT_ESCAPED", OTF_EVENT_ESCAPED}, {"EVENT_FAULT", OTF_EVENT_FAULT},
+        {"EVENT_CLEARED", OTF_EVENT_CLEARED}, {"EVENT_SPHERE_ADDED", OTF_EVENT_SPHERE_ADDED},
+        {"EVENT_SPHERE_LOST", OTF_EVENT_SPHERE_LOST}, {"EVENT_FINISHED", OTF_EVENT_FINISHED},
+        {"SPHERE_IN_VIEW", OTF_SPHERE_IN_VIEW}, {"SPHERE_SEEN", OTF_SPHERE_SEEN}, {"SPHERE_HELD", OTF_SPHERE_HELD},
         {"TELEOP_ENGAGED", OTF_TELEOP_ENGAGED}, {"TELEOP_FAULTED", OTF_TELEOP_FAULTED},
         {"TELEOP_SATURATED", OTF_TELEOP_SATURATED}, {"TELEOP_SPEED_LIMITED", OTF_TELEOP_SPEED_LIMITED},
         {"TELEOP_TRAVEL_CLAMPED", OTF_TELEOP_TRAVEL_CLAMPED},
@@ -617,7 +742,8 @@ static void cmd_free(const args_t *a, mxArray *out[]) {
     static const struct { const char *command; kind_t kind; } frees[] = {
         {"frames_free", KIND_FRAMES}, {"scene_free", KIND_SCENE},
         {"guidance_free", KIND_GUIDANCE}, {"governor_free", KIND_GOVERNOR},
-        {"trap_free", KIND_TRAP}, {"teleop_free", KIND_TELEOP}};
+        {"trap_free", KIND_TRAP}, {"teleop_free", KIND_TELEOP}, {"session_free", KIND_SESSION},
+        {"detector_free", KIND_DETECTOR}};
     size_t k;
     (void)out;
     for (k = 0; strcmp(frees[k].command, a->command) != 0; ++k) {}
@@ -1135,21 +1261,16 @@ static void cmd_teleop_new(const args_t *a, mxArray *out[]) {
     otf_frames *fr = HANDLE(2, KIND_FRAMES, otf_frames);
     otf_teleop_options o;
     otf_teleop *t = NULL;
-    uint64_t k;
     check(otf_teleop_options_init(&o, sizeof o), a->command, NULL);
     arg_options(a, 3, teleop_fields, &o);
     check(otf_teleop_new(&t, g, gov, fr, &o), a->command, NULL);
-    out[0] = new_handle(KIND_TELEOP, t);
-    k = (uint64_t)mxGetScalar(out[0]) - 1;
-    slots[k % SLOTS].uses[0] = mxGetScalar(arg(a, 0));
-    slots[k % SLOTS].uses[1] = mxGetScalar(arg(a, 1));
+    out[0] = new_handle(KIND_TELEOP, t); /* it keeps its guidance and governor alive */
 }
 
 static void cmd_teleop_engage(const args_t *a, mxArray *out[]) {
     slot_t *s = SLOT(0, KIND_TELEOP);
     double stylus[3];
     (void)out;
-    require_uses(a->command, s);
     if (strcmp(a->command, "teleop_disengage") == 0) {
         check(otf_teleop_disengage((otf_teleop *)s->ptr), a->command, s);
         return;
@@ -1162,7 +1283,6 @@ static void cmd_teleop_tick(const args_t *a, mxArray *out[]) {
     slot_t *s = SLOT(0, KIND_TELEOP);
     otf_teleop_input in;
     otf_teleop_output o;
-    require_uses(a->command, s);
     memset(&in, 0, sizeof in);
     in.struct_size = sizeof in;
     arg_options(a, 1, teleop_input_fields, &in);
@@ -1235,23 +1355,14 @@ static void cmd_vision_detect(const args_t *a, mxArray *out[]) {
     mxFree(spheres);
 }
 
-/* frame = vision_render(spheres, width, height[, options]): spheres is N-by-4, rows
- * [x_px y_px radius_px kind]; the frame is uint16 (uint8 with pixel_format 8). */
-static void cmd_vision_render(const args_t *a, mxArray *out[]) {
-    const mxArray *m = arg(a, 0);
-    const int32_t width = (int32_t)arg_integer(a, 1, "width", 1, 65536);
-    const int32_t height = (int32_t)arg_integer(a, 2, "height", 1, 65536);
-    otf_render_options opts;
+/* An N-by-4 matrix [x_px y_px radius_px kind] as sphere records (mxCalloc'd). */
+static otf_sphere *arg_spheres(const args_t *a, int i, size_t *count) {
+    const mxArray *m = arg(a, i);
     otf_sphere *spheres;
-    size_t n, k, r, c, bytes;
-    unsigned char *frame;
-    int status;
+    size_t n, k;
     if (!is_real_double(m) || mxGetNumberOfDimensions(m) != 2 || (mxGetN(m) != 4 && mxGetNumberOfElements(m) != 0))
         fail_arg(a->command, "spheres must be a real double N-by-4 matrix [x_px y_px radius_px kind]");
     n = mxGetNumberOfElements(m) == 0 ? 0 : mxGetM(m);
-    check(otf_render_options_init(&opts, sizeof opts), a->command, NULL);
-    arg_options(a, 3, render_option_fields, &opts);
-    bytes = opts.pixel_format == OTF_PIXEL_GRAY8 ? 1 : 2;
     spheres = (otf_sphere *)mxCalloc(n > 0 ? n : 1, sizeof *spheres);
     for (k = 0; k < n; ++k) {
         spheres[k].struct_size = sizeof *spheres;
@@ -1260,6 +1371,24 @@ static void cmd_vision_render(const args_t *a, mxArray *out[]) {
         spheres[k].radius_px = mxGetPr(m)[2 * n + k];
         spheres[k].kind = (int32_t)mxGetPr(m)[3 * n + k];
     }
+    *count = n;
+    return spheres;
+}
+
+/* frame = vision_render(spheres, width, height[, options]): spheres is N-by-4, rows
+ * [x_px y_px radius_px kind]; the frame is uint16 (uint8 with pixel_format 8). */
+static void cmd_vision_render(const args_t *a, mxArray *out[]) {
+    const int32_t width = (int32_t)arg_integer(a, 1, "width", 1, 65536);
+    const int32_t height = (int32_t)arg_integer(a, 2, "height", 1, 65536);
+    otf_render_options opts;
+    otf_sphere *spheres;
+    size_t n, r, c, bytes;
+    unsigned char *frame;
+    int status;
+    check(otf_render_options_init(&opts, sizeof opts), a->command, NULL);
+    arg_options(a, 3, render_option_fields, &opts);
+    bytes = opts.pixel_format == OTF_PIXEL_GRAY8 ? 1 : 2;
+    spheres = arg_spheres(a, 0, &n);
     frame = (unsigned char *)mxMalloc((size_t)width * (size_t)height * bytes);
     status = otf_vision_render(frame, (size_t)width * (size_t)height * bytes, width, height, (size_t)width * bytes,
                                &opts, spheres, n, sizeof *spheres);
@@ -1272,6 +1401,325 @@ static void cmd_vision_render(const args_t *a, mxArray *out[]) {
             memcpy((unsigned char *)mxGetData(out[0]) + (c * (size_t)height + r) * bytes,
                    frame + (r * (size_t)width + c) * bytes, bytes);
     mxFree(frame);
+}
+
+/* --- the rig session (otforce/session.h) ---------------------------------------------- */
+
+/* session = session_new(stage_um, options[, escape]): escape, a result of escape_calibrate,
+ * sets the speed limit and the damping. */
+static void cmd_session_new(const args_t *a, mxArray *out[]) {
+    double stage[3];
+    otf_session_options o;
+    otf_session *s = NULL;
+    arg_vec3(a, 0, "stage_um", stage);
+    check(otf_session_options_init(&o, sizeof o), a->command, NULL);
+    arg_options(a, 1, session_fields, &o);
+    if (a->nrhs > 2) {
+        otf_escape_result e;
+        memset(&e, 0, sizeof e);
+        e.struct_size = sizeof e;
+        arg_options(a, 2, escape_result_fields, &e);
+        check(otf_session_options_from_escape(&o, &e), a->command, NULL);
+    }
+    check(otf_session_new(&s, stage, &o), a->command, NULL);
+    out[0] = new_handle(KIND_SESSION, s);
+}
+
+/* An optional stage position argument: NaN (from the session's history) when absent. */
+static void arg_stage(const args_t *a, int i, double stage[3]) {
+    stage[0] = stage[1] = stage[2] = mxGetNaN();
+    if (i < a->nrhs) arg_vec3(a, i, "stage_um", stage);
+}
+
+/* count = session_frame(session, frame, exposure_time_s[, stage_um]) */
+static void cmd_session_frame(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_SESSION);
+    int32_t width, height, format;
+    const double exposure = arg_double(a, 2, "exposure_time_s");
+    double stage[3];
+    size_t count = 0;
+    void *pixels;
+    int status;
+    arg_stage(a, 3, stage);
+    pixels = arg_frame(a, 1, &width, &height, &format);
+    status = otf_session_frame(&count, (otf_session *)s->ptr, pixels, width, height,
+                               (size_t)width * (format == OTF_PIXEL_GRAY8 ? 1 : 2), format, exposure, stage);
+    mxFree(pixels);
+    check(status, a->command, s);
+    out[0] = mxCreateDoubleScalar((double)count);
+}
+
+/* count = session_detections(session, spheres, width, height, exposure_time_s[, stage_um]):
+ * spheres N-by-4, rows [x_px y_px radius_px kind] in camera pixels. */
+static void cmd_session_detections(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_SESSION);
+    const int32_t width = (int32_t)arg_integer(a, 2, "width", 1, 65536);
+    const int32_t height = (int32_t)arg_integer(a, 3, "height", 1, 65536);
+    const double exposure = arg_double(a, 4, "exposure_time_s");
+    double stage[3];
+    otf_sphere *spheres;
+    size_t n, count = 0;
+    int status;
+    arg_stage(a, 5, stage);
+    spheres = arg_spheres(a, 1, &n);
+    status = otf_session_detections(&count, (otf_session *)s->ptr, spheres, n, sizeof *spheres, width, height,
+                                    exposure, stage);
+    mxFree(spheres);
+    check(status, a->command, s);
+    out[0] = mxCreateDoubleScalar((double)count);
+}
+
+/* session_set_binding(session, anchor_id, angles_deg[, site[, trapped_id]]) and
+ * session_set_goal(session, goal_um[, trapped_id]) */
+static void cmd_session_task(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_SESSION);
+    (void)out;
+    if (strcmp(a->command, "session_set_goal") == 0) {
+        double goal[3];
+        arg_vec3(a, 1, "goal_um", goal);
+        check(otf_session_set_goal((otf_session *)s->ptr,
+                                   a->nrhs > 2 ? (int32_t)arg_integer(a, 2, "trapped_id", 0, 2147483647.0) : 0, goal),
+              a->command, s);
+    } else {
+        const mxArray *angles = arg(a, 2);
+        if (!is_real_double(angles) || mxGetNumberOfElements(angles) == 0)
+            fail_arg(a->command, "angles_deg must be a non-empty real double vector");
+        check(otf_session_set_binding((otf_session *)s->ptr,
+                                      a->nrhs > 4 ? (int32_t)arg_integer(a, 4, "trapped_id", 0, 2147483647.0) : 0,
+                                      (int32_t)arg_integer(a, 1, "anchor_id", 1, 2147483647.0), mxGetPr(angles),
+                                      mxGetNumberOfElements(angles),
+                                      a->nrhs > 3 ? (size_t)arg_integer(a, 3, "site", 0, 359) : 0),
+              a->command, s);
+    }
+}
+
+/* session_engage, session_disengage, session_finish(session, reason) */
+static void cmd_session_control(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_SESSION);
+    otf_session *session = (otf_session *)s->ptr;
+    (void)out;
+    if (strcmp(a->command, "session_engage") == 0) check(otf_session_engage(session), a->command, s);
+    else if (strcmp(a->command, "session_disengage") == 0) check(otf_session_disengage(session), a->command, s);
+    else check(otf_session_finish(session, (int32_t)arg_integer(a, 1, "reason", 0, 100)), a->command, s);
+}
+
+/* session_set_feedback(session, mode, gain_N_per_pN); session_bead_offset(session,
+ * offset_um, time_s): the measured trap force (session.h). */
+static void cmd_session_feedback(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_SESSION);
+    otf_session *session = (otf_session *)s->ptr;
+    (void)out;
+    if (strcmp(a->command, "session_set_feedback") == 0) {
+        check(otf_session_set_feedback(session, (int32_t)arg_integer(a, 1, "mode", -2147483648.0, 2147483647.0),
+                                       arg_double(a, 2, "gain_N_per_pN")),
+              a->command, s);
+    } else {
+        double offset[3];
+        arg_vec3(a, 1, "offset_um", offset);
+        check(otf_session_bead_offset(session, offset, arg_double(a, 2, "time_s")), a->command, s);
+    }
+}
+
+/* out = session_tick(session, in): in has any field of otf_session_input (0 when absent). */
+static void cmd_session_tick(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_SESSION);
+    otf_session_input in;
+    otf_session_output o;
+    memset(&in, 0, sizeof in);
+    in.struct_size = sizeof in;
+    arg_options(a, 1, session_input_fields, &in);
+    memset(&o, 0, sizeof o);
+    o.struct_size = sizeof o;
+    check(otf_session_tick(&o, (otf_session *)s->ptr, &in), a->command, s);
+    out[0] = options_out(session_output_fields, &o);
+}
+
+/* events = session_events(session): a struct array, oldest first. */
+static void cmd_session_events(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_SESSION);
+    otf_session_event events[256];
+    size_t n = 0, k;
+    int f;
+    check(otf_session_events(events, 256, &n, (otf_session *)s->ptr, sizeof events[0]), a->command, s);
+    {
+        const char *names[6];
+        for (f = 0; f < 6; ++f) names[f] = session_event_fields[f].name;
+        out[0] = mxCreateStructMatrix(1, n, 6, names);
+    }
+    for (k = 0; k < n; ++k) {
+        mxArray *one = options_out(session_event_fields, &events[k]);
+        for (f = 0; f < 6; ++f) mxSetFieldByNumber(out[0], k, f, mxDuplicateArray(mxGetFieldByNumber(one, 0, f)));
+        mxDestroyArray(one);
+    }
+}
+
+/* [summary, text] = session_summary(session) */
+static void cmd_session_summary(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_SESSION);
+    otf_session_summary m;
+    char text[512];
+    memset(&m, 0, sizeof m);
+    m.struct_size = sizeof m;
+    check(otf_session_get_summary(&m, (otf_session *)s->ptr), a->command, s);
+    out[0] = options_out(session_summary_fields, &m);
+    if (otf_session_outcome_copy(text, sizeof text, (otf_session *)s->ptr) < 0) text[0] = '\0';
+    out[1] = mxCreateString(text);
+}
+
+/* session_set_device_message(session, device, message) */
+static void cmd_session_device_message(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_SESSION);
+    char message[256];
+    (void)out;
+    if (!mxIsChar(arg(a, 2)) || mxGetString(arg(a, 2), message, sizeof message) != 0)
+        fail_arg(a->command, "message must be a character vector of at most 255 characters");
+    check(otf_session_set_device_message((otf_session *)s->ptr, (int32_t)arg_integer(a, 1, "device", 0, 64),
+                                         message),
+          a->command, s);
+}
+
+/* spheres = session_spheres(session): a struct array of id, role, position_um, radius_um,
+ * flags. */
+static void cmd_session_spheres(const args_t *a, mxArray *out[]) {
+    static const char *names[] = {"id", "role", "position_um", "radius_um", "flags"};
+    slot_t *s = SLOT(0, KIND_SESSION);
+    int32_t ids[1024], roles[1024], flags[1024];
+    double xyz[3 * 1024], radius[1024];
+    size_t n = 0, k;
+    check(otf_session_spheres(ids, roles, xyz, radius, flags, 1024, &n, (otf_session *)s->ptr), a->command, s);
+    out[0] = mxCreateStructMatrix(1, n, 5, names);
+    for (k = 0; k < n; ++k) {
+        mxSetFieldByNumber(out[0], k, 0, mxCreateDoubleScalar(ids[k]));
+        mxSetFieldByNumber(out[0], k, 1, mxCreateDoubleScalar(roles[k]));
+        mxSetFieldByNumber(out[0], k, 2, row3(xyz + 3 * k));
+        mxSetFieldByNumber(out[0], k, 3, mxCreateDoubleScalar(radius[k]));
+        mxSetFieldByNumber(out[0], k, 4, mxCreateDoubleScalar(flags[k]));
+    }
+}
+
+/* scene = session_scene(session): a scene handle of its own, freed with scene_free. */
+static void cmd_session_scene(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_SESSION);
+    otf_scene *scene = NULL;
+    check(otf_session_scene(&scene, (otf_session *)s->ptr), a->command, s);
+    out[0] = new_handle(KIND_SCENE, scene);
+}
+
+/* stage_um = session_stage_at(session, time_s) */
+static void cmd_session_stage_at(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_SESSION);
+    double stage[3];
+    check(otf_session_stage_at(stage, (otf_session *)s->ptr, arg_double(a, 1, "time_s")), a->command, s);
+    out[0] = row3(stage);
+}
+
+/* --- the position detector (otforce/detector.h): any URI, so a new backend needs no
+ * change here ---------------------------------------------------------------------------- */
+
+static const field_t detector_fields[] = {FIELD(otf_detector_options, timeout_s, F_DOUBLE), {NULL, 0, F_DOUBLE}};
+
+static const field_t detector_sample_fields[] = {
+    FIELD(otf_detector_sample, channel_count, F_INT32), FIELD(otf_detector_sample, time_s, F_DOUBLE),
+    FIELD(otf_detector_sample, index, F_UINT64),        FIELD(otf_detector_sample, skipped, F_UINT64),
+    FIELD(otf_detector_sample, saturated, F_UINT32),    {NULL, 0, F_DOUBLE}};
+
+/* det = detector_open(uri[, options]) */
+static void cmd_detector_open(const args_t *a, mxArray *out[]) {
+    otf_detector_options o;
+    otf_detector *d = NULL;
+    char *uri;
+    if (!mxIsChar(arg(a, 0)) || mxGetM(arg(a, 0)) > 1)
+        fail_arg(a->command, "uri must be a character vector");
+    check(otf_detector_options_init(&o, sizeof o), a->command, NULL);
+    arg_options(a, 1, detector_fields, &o);
+    uri = mxArrayToString(arg(a, 0)); /* mxMalloc'd: freed by MATLAB if an error follows */
+    if (uri == NULL) fail_arg(a->command, "uri must be a character vector");
+    check(otf_detector_open(&d, uri, &o), a->command, NULL);
+    mxFree(uri);
+    out[0] = new_handle(KIND_DETECTOR, d);
+}
+
+/* A text the library copies snprintf-style (a channel name, the device info). */
+static mxArray *copied_text(int length, const char *command, const slot_t *s, int (*copy)(char *, size_t, const otf_detector *, int32_t), int32_t channel) {
+    char *buf;
+    mxArray *m;
+    if (length < 0) check(length, command, s);
+    buf = (char *)mxMalloc((size_t)length + 1);
+    copy(buf, (size_t)length + 1, (const otf_detector *)s->ptr, channel);
+    m = mxCreateString(buf);
+    mxFree(buf);
+    return m;
+}
+
+static int name_copy(char *b, size_t n, const otf_detector *d, int32_t c) { return otf_detector_channel_name_copy(b, n, d, c); }
+static int info_copy(char *b, size_t n, const otf_detector *d, int32_t c) { (void)c; return otf_detector_device_info_copy(b, n, d); }
+
+/* info = detector_info(det): channels (a cell row of names), range_V (channels-by-2: min,
+ * max), device_info (the device's own "key=value" lines) and fault (0 or the status). */
+static void cmd_detector_info(const args_t *a, mxArray *out[]) {
+    static const char *names[] = {"channels", "range_V", "device_info", "fault"};
+    slot_t *s = SLOT(0, KIND_DETECTOR);
+    const otf_detector *d = (const otf_detector *)s->ptr;
+    int32_t count = 0, c, fault = 0;
+    mxArray *channels, *range;
+    check(otf_detector_channel_count(&count, d), a->command, s);
+    check(otf_detector_fault(&fault, d), a->command, s);
+    channels = mxCreateCellMatrix(1, (size_t)count);
+    range = mxCreateDoubleMatrix((size_t)count, 2, mxREAL);
+    for (c = 0; c < count; ++c) {
+        double lo = 0, hi = 0;
+        mxSetCell(channels, (size_t)c, copied_text(otf_detector_channel_name_copy(NULL, 0, d, c), a->command, s, name_copy, c));
+        check(otf_detector_channel_range(&lo, &hi, d, c), a->command, s);
+        mxGetPr(range)[c] = lo;
+        mxGetPr(range)[count + c] = hi;
+    }
+    out[0] = mxCreateStructMatrix(1, 1, 4, names);
+    mxSetFieldByNumber(out[0], 0, 0, channels);
+    mxSetFieldByNumber(out[0], 0, 1, range);
+    mxSetFieldByNumber(out[0], 0, 2, copied_text(otf_detector_device_info_copy(NULL, 0, d), a->command, s, info_copy, 0));
+    mxSetFieldByNumber(out[0], 0, 3, mxCreateDoubleScalar(fault));
+}
+
+/* [volts, sample] = detector_read(det): the newest sample, a row of volts per channel, and
+ * channel_count, time_s, index, skipped, saturated. */
+static void cmd_detector_read(const args_t *a, mxArray *out[]) {
+    slot_t *s = SLOT(0, KIND_DETECTOR);
+    double volts[OTF_DETECTOR_MAX_CHANNELS];
+    otf_detector_sample info;
+    info.struct_size = sizeof info;
+    check(otf_detector_read(volts, OTF_DETECTOR_MAX_CHANNELS, &info, (otf_detector *)s->ptr), a->command, s);
+    out[0] = mxCreateDoubleMatrix(1, (size_t)info.channel_count, mxREAL);
+    memcpy(mxGetPr(out[0]), volts, (size_t)info.channel_count * sizeof(double));
+    out[1] = options_out(detector_sample_fields, &info);
+}
+
+/* A real double vector of 1 to OTF_DETECTOR_MAX_CHANNELS values (or empty, if allowed). */
+static size_t arg_channels(const args_t *a, int i, const char *name, double out[OTF_DETECTOR_MAX_CHANNELS], int empty_ok) {
+    char what[160];
+    const mxArray *m = arg(a, i);
+    const size_t n = mxGetNumberOfElements(m);
+    if (!is_real_double(m) || (n == 0 && !empty_ok) || n > OTF_DETECTOR_MAX_CHANNELS ||
+        mxGetNumberOfDimensions(m) != 2 || (n > 0 && mxGetM(m) != 1 && mxGetN(m) != 1)) {
+        snprintf(what, sizeof what, "%s must be a real double vector of %s1 to %d values", name,
+                 empty_ok ? "0 or " : "", (int)OTF_DETECTOR_MAX_CHANNELS);
+        fail_arg(a->command, what);
+    }
+    if (n > 0) memcpy(out, mxGetPr(m), n * sizeof(double));
+    return n;
+}
+
+/* offset_um = detector_offset_um(volts, zero_V, rd_um_per_V): Rd (V - V0) per channel;
+ * zero_V may be [] (zero volts at the trap centre). */
+static void cmd_detector_offset_um(const args_t *a, mxArray *out[]) {
+    double volts[OTF_DETECTOR_MAX_CHANNELS], zero[OTF_DETECTOR_MAX_CHANNELS], rd[OTF_DETECTOR_MAX_CHANNELS];
+    double offset[OTF_DETECTOR_MAX_CHANNELS];
+    const size_t n = arg_channels(a, 0, "volts", volts, 0);
+    const size_t nz = arg_channels(a, 1, "zero_V", zero, 1);
+    const size_t nr = arg_channels(a, 2, "rd_um_per_V", rd, 0);
+    if ((nz != 0 && nz != n) || nr != n) fail_arg(a->command, "volts, zero_V and rd_um_per_V must have one value per channel");
+    check(otf_detector_offset_um(offset, OTF_DETECTOR_MAX_CHANNELS, volts, nz ? zero : NULL, rd, n), a->command, NULL);
+    out[0] = mxCreateDoubleMatrix(1, n, mxREAL);
+    memcpy(mxGetPr(out[0]), offset, n * sizeof(double));
 }
 
 /* name, handler, fewest and most inputs after the command, outputs */
@@ -1347,6 +1795,29 @@ static const struct command {
     {"teleop_engage", cmd_teleop_engage, 3, 3, 0},
     {"teleop_disengage", cmd_teleop_engage, 1, 1, 0},
     {"teleop_tick", cmd_teleop_tick, 2, 2, 1},
+    {"session_new", cmd_session_new, 2, 3, 1},
+    {"session_free", cmd_free, 1, 1, 0},
+    {"session_frame", cmd_session_frame, 3, 4, 1},
+    {"session_detections", cmd_session_detections, 5, 6, 1},
+    {"session_set_binding", cmd_session_task, 3, 5, 0},
+    {"session_set_goal", cmd_session_task, 2, 3, 0},
+    {"session_engage", cmd_session_control, 1, 1, 0},
+    {"session_set_feedback", cmd_session_feedback, 3, 3, 0},
+    {"session_bead_offset", cmd_session_feedback, 3, 3, 0},
+    {"session_disengage", cmd_session_control, 1, 1, 0},
+    {"session_finish", cmd_session_control, 2, 2, 0},
+    {"session_tick", cmd_session_tick, 2, 2, 1},
+    {"session_events", cmd_session_events, 1, 1, 1},
+    {"session_summary", cmd_session_summary, 1, 1, 2},
+    {"session_set_device_message", cmd_session_device_message, 3, 3, 0},
+    {"session_spheres", cmd_session_spheres, 1, 1, 1},
+    {"session_scene", cmd_session_scene, 1, 1, 1},
+    {"session_stage_at", cmd_session_stage_at, 2, 2, 1},
+    {"detector_open", cmd_detector_open, 1, 2, 1},
+    {"detector_free", cmd_free, 1, 1, 0},
+    {"detector_info", cmd_detector_info, 1, 1, 1},
+    {"detector_read", cmd_detector_read, 1, 1, 2},
+    {"detector_offset_um", cmd_detector_offset_um, 3, 3, 1},
 };
 
 void mexFunction(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {

@@ -1,15 +1,18 @@
 function run_tests(vectors_json)
 %RUN_TESTS Octave/MATLAB tests of the +otforce package: the shared test vectors
 %   (tests/data/vectors.json, to its tolerances), calibration on the synthetic data of
-%   tests/data, the trap, teleop, vision, the errors and the handle table. Exits with status 1
+%   tests/data, the trap, teleop, vision, a rig session to binding, the position detector
+%   of the drivers library, the errors and the handle table. Exits with status 1
 %   on the first failure when run non-interactively.
 v = jsondecode(fileread(vectors_json));
 data = fileparts(vectors_json);
 tests = {@() test_physics(v), @() test_field(v), @() test_fixture(v), @test_errors, ...
          @test_handles, @test_queries, @() test_learning(v), @() test_metrics(v), ...
-         @() test_calibration(data), @test_trap, @test_teleop, @test_vision};
+         @() test_calibration(data), @test_trap, @test_teleop, @test_vision, @test_session, ...
+         @test_session_rules, @test_detector};
 names = {'physics vectors', 'field vectors', 'fixture vectors', 'errors', 'handles', 'queries', ...
-         'learning vectors', 'metrics vectors', 'calibration', 'trap', 'teleop', 'vision'};
+         'learning vectors', 'metrics vectors', 'calibration', 'trap', 'teleop', 'vision', ...
+         'session to binding', 'session rules', 'detector'};
 failed = 0;
 for k = 1:numel(tests)
   try
@@ -351,10 +354,14 @@ stale = otforce.teleop_tick(tele, struct('time_s', 0.003, 'stylus_mm', [1e-3 0 0
 assert(bitand(stale.flags, c.TELEOP_FAULTED) ~= 0 && isequal(stale.force_N, [0 0 0]));
 expect_error(@() otforce.teleop_tick(tele, struct('time', 1)), 'otforce:bad_argument', 'time_s');
 otforce.teleop_disengage(tele);
-% A teleop refuses to run on a governor that was freed under it.
-otforce.governor_free(gov);
-expect_error(@() otforce.teleop_tick(tele, struct('time_s', 0.004)), 'otforce:bad_argument', 'governor handle this one uses was freed');
-otforce.teleop_free(tele); otforce.guidance_free(g); otforce.frames_free(f); otforce.scene_free(s);
+% No default beam position.
+expect_error(@() otforce.teleop_new(g, gov, f, struct()), 'otforce:E_INVALID_ARG', 'beam_camera_um is not set');
+% A teleop keeps its guidance and governor alive (common.h, "Ownership").
+otforce.governor_free(gov); otforce.guidance_free(g);
+otforce.teleop_engage(tele, [0 0 0], 0.004);
+out = otforce.teleop_tick(tele, struct('time_s', 0.005, 'stylus_mm', [0 0 0]));
+assert(bitand(out.flags, c.TELEOP_ENGAGED) ~= 0);
+otforce.teleop_free(tele); otforce.frames_free(f); otforce.scene_free(s);
 end
 
 function test_vision()
@@ -377,4 +384,176 @@ assert(isempty(empty));
 expect_error(@() otforce.vision_detect(ones(8, 8)), 'otforce:bad_argument', 'uint8 or uint16');
 expect_error(@() otforce.vision_detect(frame, struct('min_radius_px', 20, 'max_radius_px', 10)), ...
              'otforce:E_DOMAIN', 'radius range');
+end
+
+% --- the rig session (otforce/session.h) -------------------------------------------------
+
+% The simulated rig around a session: the library's trap model holds the bead, the stage
+% follows its targets with a 2 ms lag, the synthetic camera renders the anchor, an obstacle
+% and the bead, and frames arrive 80 ms after their exposure.
+function frame = rig_render(stage, offset, seed)
+px = 0.2; beam = [16 16 41.925];
+spheres = [([-24 -36] + stage(1:2)) / px, 1.845 / px, 1;
+           ([-20 -30] + stage(1:2)) / px, 1.8 / px, 2;
+           (beam(1:2) + offset(1:2)) / px, 1.75 / px, 2];
+frame = otforce.vision_render(spheres, 160, 160, struct('noise', 1));
+end
+
+function test_session()
+c = otforce.constants();
+beam = [16 16 41.925]; start = [40 40 40];
+trap = otforce.trap_new(struct('height_um', 1.925)); otforce.trap_seed(trap, 3);
+s = otforce.session_new(start, struct('beam_camera_um', beam));
+stage = start; offset = [0 0 0]; t = 50;
+for k = 1:3
+  otforce.session_tick(s, struct('time_s', t));
+  otforce.session_frame(s, rig_render(stage, offset, k), t);
+  t = t + 0.033;
+end
+spheres = otforce.session_spheres(s);
+assert(numel(spheres) == 3);
+anchor = spheres([spheres.role] == c.ROLE_ANCHOR);
+assert(numel(anchor) == 1);
+otforce.session_set_binding(s, anchor.id, 90);
+scene = otforce.session_scene(s);
+site = otforce.binding_sites(scene);
+otforce.scene_free(scene);
+assert(abs(site(2) - (-36 + 1.845 + 1.75)) < 0.1);
+aim = site(1:2) + 0.05 * ([-24 -36] - site(1:2)) / 3.595;
+from = [-24 -24];
+pending = {}; pending_t = []; bound = false; t0 = t;
+for tick = 0:9999
+  progress = min(1, tick * 0.001 * 12 / norm(aim - from));
+  in = struct('time_s', t, 'stylus_mm', [progress * (aim - from) / 0.6, 0], ...
+              'buttons', double(tick >= 5 && tick < 40));
+  if mod(tick, 100) == 0
+    measured = stage; measured_t = t;
+  end
+  in.stage_measured_um = measured; in.stage_measured_age_s = t - measured_t; in.stage_measured = 1;
+  out = otforce.session_tick(s, in);
+  assert(norm(out.force_N) <= 2 + 1e-12);
+  before = stage;
+  stage = stage + (out.stage_target_um - stage) * (1 - exp(-0.001 / 0.002));
+  offset = otforce.trap_step(trap, offset, (stage - before) / 0.001, 0.001);
+  t = t + 0.001;
+  if mod(tick, 33) == 0
+    pending{end + 1} = rig_render(stage, offset, 1000 + tick); pending_t(end + 1) = t;
+  end
+  if ~isempty(pending_t) && t >= pending_t(1) + 0.080
+    otforce.session_frame(s, pending{1}, pending_t(1));
+    pending(1) = []; pending_t(1) = [];
+  end
+  events = otforce.session_events(s);
+  assert(~any([events.kind] == c.EVENT_ESCAPED));
+  if any([events.kind] == c.EVENT_BOUND)
+    bound = true;
+    break;
+  end
+end
+assert(bound);
+[summary, text] = otforce.session_summary(s);
+assert(summary.outcome == c.OUTCOME_BOUND && summary.valid == 1 && strcmp(text, 'bound'));
+assert(summary.frames_refused == 0 && summary.outcome_s - t0 > 0.5);
+after = otforce.session_tick(s, struct('time_s', t, 'buttons', 1, 'stylus_mm', [9 9 0]));
+assert(isequal(after.force_N, [0 0 0]) && bitand(after.flags, c.SESSION_BOUND) ~= 0);
+otforce.session_finish(s, c.FINISH_TIME_LIMIT);
+otforce.session_free(s); otforce.trap_free(trap);
+end
+
+function test_session_rules()
+c = otforce.constants();
+start = [40 40 40];
+% No default beam position.
+expect_error(@() otforce.session_new(start, struct()), 'otforce:E_INVALID_ARG', 'beam_camera_um is not set');
+% A device failure is the outcome, with the device's message; no engage after it.
+s = otforce.session_new(start, struct('beam_camera_um', [16 16 41.925]));
+for k = 1:3
+  otforce.session_detections(s, [80 80 8.75 2], 160, 160, 10 + 0.01 * k);
+end
+otforce.session_set_goal(s, [-20 -20 1.925]);
+otforce.session_engage(s);
+otforce.session_tick(s, struct('time_s', 10.04));
+otforce.session_set_device_message(s, c.TELEOP_FAULT_STAGE, '/dev/ttyUSB0: unplugged');
+out = otforce.session_tick(s, struct('time_s', 10.041, 'stylus_mm', [1 0 0], 'stage_status', -11));
+assert(isequal(out.force_N, [0 0 0]));
+[summary, text] = otforce.session_summary(s);
+assert(summary.outcome == c.OUTCOME_DEVICE_FAILURE && summary.valid == 0);
+assert(summary.failed_device == c.TELEOP_FAULT_STAGE && summary.failed_status == -11);
+assert(strcmp(text, 'device failure: stage: /dev/ttyUSB0: unplugged'));
+expect_error(@() otforce.session_engage(s), 'otforce:E_FAULTED', 'has ended');
+% The speed limit of an escape fit; an unconverged one is refused.
+fit = struct('converged', 1, 'governor_velocity_um_s', 31.5, 'haptic_damping_Ns_per_mm', 0.004);
+s2 = otforce.session_new(start, struct('beam_camera_um', [16 16 41.925]), fit);
+fit.converged = 0;
+expect_error(@() otforce.session_new(start, struct('beam_camera_um', [16 16 41.925]), fit), ...
+             'otforce:E_DOMAIN', 'did not converge');
+otforce.session_free(s2);
+% The measured trap force: a bead held 0.1 um off the beam is pulled back (1 pN at
+% 10 pN/um); a bad mode or gain is refused.
+s3 = otforce.session_new(start, struct('beam_camera_um', [16 16 41.925], ...
+                                       'feedback_mode', c.FEEDBACK_TRAP, 'feedback_gain_N_per_pN', 0.4));
+for k = 0:199
+  out = otforce.session_tick(s3, struct('time_s', 20 + 0.001 * k, 'bead_offset_um', [0.1 0 0], ...
+                                        'bead_offset_time_s', 20 + 0.001 * k, 'bead_offset_measured', 1));
+end
+assert(abs(out.trap_force_pN(1) + 1.0) < 0.02);
+assert(bitand(out.flags, c.SESSION_TRAP_STALE) == 0);
+otforce.session_bead_offset(s3, [0.1 0 0], 20.2);
+summary3 = otforce.session_summary(s3);
+assert(summary3.bead_offsets == 200 && summary3.filter_delay_s > 0.005);
+expect_error(@() otforce.session_set_feedback(s3, 5, 0.4), 'otforce:E_INVALID_ARG', 'feedback mode');
+expect_error(@() otforce.session_set_feedback(s3, c.FEEDBACK_BOTH, -1), 'otforce:E_DOMAIN', 'gain');
+otforce.session_set_feedback(s3, c.FEEDBACK_BOTH, 1.0);
+otforce.session_free(s3);
+% A freed session is an error, never a crash.
+otforce.session_free(s);
+expect_error(@() otforce.session_events(s), 'otforce:bad_argument', 'not an open otforce handle');
+end
+
+function test_detector()
+% A recorded trace (replay:, one row per read): its channels, ranges and rows exactly.
+trace = [tempname() '.csv'];
+fid = fopen(trace, 'w');
+fprintf(fid, 't_s,x_V,y_V\n0,0.25,-0.5\n0.001,1.5,2.5\n');
+fclose(fid);
+d = otforce.detector_open(['replay:' trace '?pace=rows'], struct('timeout_s', 1));
+info = otforce.detector_info(d);
+if ~isequal(info.channels, {'x', 'y'}), error('channels: %s', strjoin(info.channels, ',')); end
+close_to(info.range_V, [0.25 1.5; -0.5 2.5], struct('relative', 0, 'absolute', 0), 'range_V');
+if info.fault ~= 0, error('a fresh detector is faulted'); end
+[volts, sample] = otforce.detector_read(d);
+close_to(volts, [0.25 -0.5], struct('relative', 0, 'absolute', 0), 'first row');
+if sample.index ~= 0 || sample.channel_count ~= 2 || ~isfinite(sample.time_s), error('first sample'); end
+[volts, sample] = otforce.detector_read(d);
+close_to(volts, [1.5 2.5], struct('relative', 0, 'absolute', 0), 'second row');
+if sample.index ~= 1, error('second index %g', sample.index); end
+expect_error(@() otforce.detector_read(d), 'otforce:E_END_OF_STREAM', 'otf_detector_read');
+otforce.detector_free(d);
+delete(trace);
+expect_error(@() otforce.detector_read(d), 'otforce:bad_argument', 'not an open otforce handle');
+% The simulated rig's detector: the URI passes through unchanged (three axes here), and the
+% volts stay inside the simulated range.
+d = otforce.detector_open('sim:?world=octave-detector&axes=3&range_V=5&noise_V=0.01');
+info = otforce.detector_info(d);
+if ~isequal(info.channels, {'x', 'y', 'z'}), error('sim channels: %s', strjoin(info.channels, ',')); end
+close_to(info.range_V, [-5 5; -5 5; -5 5], struct('relative', 0, 'absolute', 0), 'sim range_V');
+for k = 1:20
+  [volts, sample] = otforce.detector_read(d);
+  if numel(volts) ~= 3 || any(~isfinite(volts)) || any(abs(volts) > 5), error('sim volts %s', mat2str(volts)); end
+end
+otforce.detector_free(d);
+% Bad URIs and options are refused with the library's message.
+expect_error(@() otforce.detector_open('sim:?world=octave-detector&bogus=1'), 'otforce:E_INVALID_ARG', 'bogus');
+expect_error(@() otforce.detector_open('nosuch:thing'), 'otforce:E_INVALID_ARG', 'nosuch');
+expect_error(@() otforce.detector_open(42), 'otforce:bad_argument', 'uri must be a character vector');
+expect_error(@() otforce.detector_open('sim:', struct('timeout_s', 0)), 'otforce:E_DOMAIN', 'timeout_s');
+expect_error(@() otforce.detector_open('sim:', struct('timeout', 1)), 'otforce:bad_argument', 'timeout_s');
+% Volts to micrometres: Rd (V - V0), per channel (docs/physics.md section 6).
+exact = struct('relative', 0, 'absolute', 1e-15);
+close_to(otforce.detector_offset_um([1 2], [0.5 0], [0.5 -0.25]), [0.25 -0.5], exact, 'offset');
+close_to(otforce.detector_offset_um([1 2], [], [0.5 0.5]), [0.5 1], exact, 'offset, no zero');
+expect_error(@() otforce.detector_offset_um([1 2], [], [0.5 0]), 'otforce:E_INVALID_ARG', 'rd_um_per_V[1]');
+expect_error(@() otforce.detector_offset_um([1 NaN], [], [0.5 0.5]), 'otforce:E_INVALID_ARG', 'volts[1]');
+expect_error(@() otforce.detector_offset_um([1 2], [0 0 0], [0.5 0.5]), 'otforce:bad_argument', 'one value per channel');
+expect_error(@() otforce.detector_offset_um(ones(1, 9), [], ones(1, 9)), 'otforce:bad_argument', '1 to 8 values');
 end

@@ -23,6 +23,9 @@ from .teleop import Teleop, Tick  # noqa: E402
 from . import vision  # noqa: E402
 from .enums import ClassifyChannel, Contrast, ImageModel, PixelFormat, SphereFlag, SphereKind, ThresholdPolicy  # noqa: E402
 from .enums import LearningRows, PsdDetector, PsdQuality, PsdUnits  # noqa: E402
+from .session import Session, SessionTick  # noqa: E402
+from .enums import (EventKind, FeedbackMode, FinishReason, SessionFlag, SessionInvalid,  # noqa: E402
+                    SessionOutcome, SessionSphereFlag)
 
 __all__ = [
     "LibraryNotFoundError", "OtfError", "VersionMismatchError", "library_version",
@@ -33,4 +36,6 @@ __all__ = [
     "calibration", "learning", "metrics", "Trap", "Teleop", "Tick",
     "vision", "ClassifyChannel", "Contrast", "ImageModel", "PixelFormat", "SphereFlag", "SphereKind", "ThresholdPolicy",
     "LearningRows", "PsdDetector", "PsdQuality", "PsdUnits",
+    "Session", "SessionTick", "EventKind", "FinishReason", "SessionFlag", "SessionInvalid",
+    "SessionOutcome", "SessionSphereFlag", "FeedbackMode",
 ]

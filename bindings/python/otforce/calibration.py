@@ -55,7 +55,7 @@ class PsdOptions(Structure):
                 ("fluid_density_kg_m3", c_double), ("detector", c_int32),
                 ("diode_frequency_hz", c_double), ("diode_alpha", c_double),
                 ("diode_alpha_fixed", c_int32), ("units", c_int32),
-                ("viscosity_pa_s", c_double)]
+                ("viscosity_pa_s", c_double), ("noise_floor", c_int32)]
 
 
 class PsdResultStruct(Structure):
@@ -75,7 +75,8 @@ class PsdResultStruct(Structure):
             "displacement_sensitivity_err_um_per_V", "force_sensitivity_pN_per_V",
             "force_sensitivity_err_pN_per_V")] + [("active", c_int32)] + [
         (f, c_double) for f in (
-            "drive_frequency_hz", "drive_amplitude_um", "drive_power", "drive_power_expected_um2")]
+            "drive_frequency_hz", "drive_amplitude_um", "drive_power", "drive_power_expected_um2",
+            "noise_floor_per_hz", "noise_floor_err_per_hz")]
 
 
 class PsdDrive(Structure):
@@ -182,6 +183,8 @@ likelihood to block-averaged periodograms (Berg-Sorensen and Flyvbjerg 2004)."""
     "drive_amplitude_um": "active: the stage's drive amplitude, um",
     "drive_power": "active: W_ex, the spike's power above the thermal spectrum, in the trace's unit^2",
     "drive_power_expected_um2": "active: W_th = A^2 / (2 (1 + f_c^2 / f_d^2)), um^2",
+    "noise_floor_per_hz": "with noise_floor=1: the fitted white floor, um^2/Hz (V^2/Hz in volts), two-sided",
+    "noise_floor_err_per_hz": "standard error of noise_floor_per_hz",
 })
 
 
@@ -296,7 +299,8 @@ def psd_calibrate(x_um: Any, *, sample_rate_hz: float, radius_um: float,
     bead_density_kg_m3, fluid_density_kg_m3, detector (PsdDetector: DIODE fits a
     photodiode's filter, with diode_frequency_hz / diode_alpha + diode_alpha_fixed to fix
     it), units (PsdUnits: UM, NM, VOLTS - volts give Rd and Rf), viscosity_pa_s (0 = water
-    at temperature_c); see psd_options(). Check is_calibration before using the numbers.
+    at temperature_c), noise_floor (1: a fitted white floor, a camera's localisation noise);
+    see psd_options(). Check is_calibration before using the numbers.
 
     Returns a PsdResult: corner frequency, diffusion, stiffness and their errors
     (help(PsdResult) lists every field with its unit)."""

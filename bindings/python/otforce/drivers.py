@@ -1,7 +1,8 @@
-"""The device drivers (libotforce_drivers: otforce/stage.h, haptic.h, camera.h, sim.h): a
-stage, a haptic device and a camera opened by URI (otforce/device.h), e.g. Stage("sim:"),
-Haptic("sim:?script=circle"), Camera("file:///data/run1/frame_*.png"), and the simulated
-rig the sim: devices share (SimWorld).
+"""The device drivers (libotforce_drivers: otforce/stage.h, haptic.h, camera.h, detector.h,
+sim.h): a stage, a haptic device, a camera and a position detector opened by URI
+(otforce/device.h), e.g. Stage("sim:"), Haptic("sim:?script=circle"),
+Camera("file:///data/run1/frame_*.png"), Detector("comedi:///dev/comedi0?channels=0,1"),
+and the simulated rig the sim: devices share (SimWorld).
 
 The library is found like libotforce: OTFORCE_DRIVERS_LIBRARY, the source tree's
 build/*/drivers, pkg-config otforce_drivers, this Python's prefix, the dynamic linker.
@@ -20,8 +21,8 @@ import numpy as np
 
 from . import _arrays
 from ._arrays import c_double_p as _D
-from ._library import Handle, _load, call, declare, declare_all, opaque, options, result
-from .enums import AxisBit, CameraTiming, PixelFormat, SimClock, SimEventKind, SimScreen, SimSpecimen
+from ._library import Handle, _load, call, check, declare, declare_all, opaque, options, result
+from .enums import AxisBit, CameraTiming, DetectorLimit, DetectorUnit, PixelFormat, SimClock, SimEventKind, SimScreen, SimSpecimen
 from .enums import SphereKind, Status
 
 lib = _load("libotforce_drivers.so.0", "OTFORCE_DRIVERS_LIBRARY", "drivers",
@@ -53,6 +54,17 @@ class CameraFrame(Structure):
                 ("dropped", c_uint64), ("origin_x_px", c_int32), ("origin_y_px", c_int32)]
 
 
+class DetectorOptions(Structure):
+    _fields_ = [("struct_size", c_uint32), ("timeout_s", c_double), ("beam_camera_um", c_double * 3),
+                ("pixel_size_um", c_double)]
+
+
+class DetectorSample(Structure):
+    _fields_ = [("struct_size", c_uint32), ("channel_count", c_int32), ("time_s", c_double),
+                ("index", c_uint64), ("skipped", c_uint64), ("saturated", c_uint32), ("reserved0", c_int32),
+                ("undetected", c_uint64), ("dropped", c_uint64), ("detect_s", c_double), ("latency_s", c_double)]
+
+
 class SimWorldOptions(Structure):
     _fields_ = [("struct_size", c_uint32), ("clock", c_int32), ("specimen", c_int32),
                 ("sensor_width_px", c_int32), ("sensor_height_px", c_int32), ("reserved0", c_int32),
@@ -68,6 +80,7 @@ class SimEvent(Structure):
 
 
 StagePtr, HapticPtr, CameraPtr = opaque("otf_stage"), opaque("otf_haptic"), opaque("otf_camera")
+DetectorPtr = opaque("otf_detector")
 SimWorldPtr = opaque("otf_sim_world")
 _I32, _U64 = POINTER(c_int32), POINTER(c_uint64)
 _thread_copy = declare("otf_drivers_last_error_copy", c_int, [c_char_p, c_size_t], lib)
@@ -99,6 +112,16 @@ declare_all([
     ("otf_camera_pixel_format", c_int, [_I32, CameraPtr]),
     ("otf_camera_fault", c_int, [_I32, CameraPtr]),
     ("otf_camera_grab_frame", c_int, [c_void_p, c_size_t, c_int32, POINTER(CameraFrame), CameraPtr]),
+    ("otf_detector_options_init", c_int, [POINTER(DetectorOptions), c_uint32]),
+    ("otf_detector_open", c_int, [POINTER(DetectorPtr), c_char_p, POINTER(DetectorOptions)]),
+    ("otf_detector_channel_count", c_int, [_I32, DetectorPtr]),
+    ("otf_detector_unit", c_int, [_I32, DetectorPtr]),
+    ("otf_detector_channel_name_copy", c_int, [c_char_p, c_size_t, DetectorPtr, c_int32]),
+    ("otf_detector_channel_range", c_int, [_D, _D, DetectorPtr, c_int32]),
+    ("otf_detector_read", c_int, [_D, c_size_t, POINTER(DetectorSample), DetectorPtr]),
+    ("otf_detector_offset_um", c_int, [_D, c_size_t, _D, _D, _D, c_size_t]),
+    ("otf_detector_fault", c_int, [_I32, DetectorPtr]),
+    ("otf_detector_device_info_copy", c_int, [c_char_p, c_size_t, DetectorPtr]),
     ("otf_sim_world_options_init", c_int, [POINTER(SimWorldOptions), c_uint32]),
     ("otf_sim_world_new", c_int, [POINTER(SimWorldPtr), c_char_p, c_char_p, POINTER(SimWorldOptions)]),
     ("otf_sim_world_find", c_int, [POINTER(SimWorldPtr), c_char_p]),
@@ -300,6 +323,75 @@ class Camera(_Device):
         return out, meta
 
 
+_functions_detector_name = lib.otf_detector_channel_name_copy
+
+
+class Detector(_Device):
+    """A position detector: a quadrant photodiode (or any analog detector) through a DAQ
+    card (comedi:), the simulated rig's (sim:) or a recorded trace (replay:), in volts per
+    channel; or a camera's region of interest around the beam (roi+CAMERA), in um of the
+    bead's offset (see unit) (otforce/detector.h). read() never waits for a live device."""
+
+    _kind, _options = "detector", DetectorOptions
+
+    @property
+    def channels(self) -> List[str]:
+        """The channels' names, in the order read() returns them."""
+        count = c_int32()
+        self._call("otf_detector_channel_count", ctypes.byref(count), outputs=1)
+        names = []
+        for c in range(count.value):
+            copy = _functions_detector_name
+            n = copy(None, 0, self.ptr, c)
+            if n < 0:
+                check(n, "otf_detector_channel_name_copy", self)
+            buf = ctypes.create_string_buffer(n + 1)
+            copy(buf, n + 1, self.ptr, c)
+            names.append(buf.value.decode("utf-8", "replace"))
+        return names
+
+    @property
+    def unit(self) -> DetectorUnit:
+        """VOLTS, or UM for a camera's region of interest (roi+CAMERA), whose values are the
+        bead's offset from the beam in um."""
+        unit = c_int32()
+        self._call("otf_detector_unit", ctypes.byref(unit), outputs=1)
+        return DetectorUnit(unit.value)
+
+    def channel_range(self, channel: int) -> Tuple[float, float]:
+        """(min, max) volts of a channel: the converter's range, the simulated one or a
+        recording's extremes; um for roi+."""
+        lo, hi = c_double(), c_double()
+        self._call("otf_detector_channel_range", ctypes.byref(lo), ctypes.byref(hi), int(channel), outputs=2)
+        return lo.value, hi.value
+
+    def read(self) -> Tuple[np.ndarray, Dict[str, Any]]:
+        """The newest sample: volts (one per channel) and time_s (CLOCK_MONOTONIC), index,
+        skipped (samples the reads missed since open) and saturated (bit c: channel c at
+        an end of its range). A recording with no more rows raises OtfError with
+        E_END_OF_STREAM."""
+        volts = np.empty(int(DetectorLimit.MAX_CHANNELS))
+        info = result(DetectorSample)
+        self._call("otf_detector_read", _arrays.dptr(volts), volts.size, ctypes.byref(info), outputs=3)
+        meta = {f: getattr(info, f) for f, _ in DetectorSample._fields_
+                if f not in ("struct_size", "channel_count", "reserved0")}
+        return volts[:info.channel_count].copy(), meta
+
+
+def detector_offset_um(volts: Any, rd_um_per_V: Any, zero_V: Any = None) -> np.ndarray:
+    """The bead's offset (um) from detector volts: Rd (V - V0) per channel, with Rd the
+    displacement sensitivity of a calibration (one per channel; its sign is the axis's
+    direction) and V0 (zero_V, default 0) the volts with the bead at the trap centre
+    (otf_detector_offset_um; physics.md section 6)."""
+    v = _arrays.vector("volts", volts)
+    rd = np.broadcast_to(np.asarray(rd_um_per_V, dtype=float), v.shape).copy()
+    zero = None if zero_V is None else np.broadcast_to(np.asarray(zero_V, dtype=float), v.shape).copy()
+    out = np.empty(v.size)
+    call("otf_detector_offset_um", _arrays.dptr(out), out.size, _arrays.dptr(v),
+         None if zero is None else _arrays.dptr(zero), _arrays.dptr(rd), v.size, thread_copy=_thread_copy)
+    return out
+
+
 class SimWorld(Handle):
     """The simulated rig behind the sim: devices (otforce/sim.h). SimWorld(name, ...) makes
     a world (with the spheres of specimen_file, else those the specimen option names);
@@ -408,5 +500,6 @@ class SimWorld(Handle):
                  "time_s": e.time_s, "position_um": np.array(e.position_um)} for e in buf[:count.value]]
 
 
-for _cls, _ptr in ((Stage, StagePtr), (Haptic, HapticPtr), (Camera, CameraPtr), (SimWorld, SimWorldPtr)):
+for _cls, _ptr in ((Stage, StagePtr), (Haptic, HapticPtr), (Camera, CameraPtr), (Detector, DetectorPtr),
+                   (SimWorld, SimWorldPtr)):
     _cls.declare_handle(_ptr, lib, _thread_copy)

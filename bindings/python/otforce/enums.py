@@ -121,6 +121,7 @@ class TeleopFault(IntFlag):     # otf_teleop_fault (teleop.h)
     HAPTIC = 1
     STAGE = 2
     CAMERA = 4
+    LOOP = 8
 
 
 class TeleopFlag(IntFlag):      # otf_teleop_flag (teleop.h)
@@ -129,6 +130,65 @@ class TeleopFlag(IntFlag):      # otf_teleop_flag (teleop.h)
     SATURATED = 4
     SPEED_LIMITED = 8
     TRAVEL_CLAMPED = 16
+    STEP_LIMITED = 32
+
+
+class SessionOutcome(IntEnum):  # otf_session_outcome (session.h)
+    RUNNING = 0
+    NEVER_RAN = 1
+    BOUND = 2
+    ESCAPED = 3
+    TIME_LIMIT = 4
+    DEVICE_FAILURE = 5
+    INTERRUPTED = 6
+
+
+class FinishReason(IntEnum):    # otf_session_finish_reason (session.h)
+    TIME_LIMIT = 1
+    INTERRUPTED = 2
+
+
+class SessionInvalid(IntFlag):  # otf_session_invalid (session.h)
+    FAULTED_SHARE = 1
+    DEVICE_LOST = 2
+    INTERRUPTED = 4
+    NEVER_RAN = 8
+    RUNNING = 16
+
+
+class SessionFlag(IntFlag):     # otf_session_flag (session.h)
+    LATE = 64
+    ESCAPED = 128
+    BOUND = 256
+    FINISHED = 512
+    NO_TASK = 1024
+    TRAP_STALE = 2048
+    ESCAPE_WARNING = 4096
+    PASSIVITY = 8192
+
+
+class FeedbackMode(IntEnum):    # otf_feedback_mode (session.h)
+    GUIDANCE = 0
+    TRAP = 1
+    BOTH = 2
+
+
+class EventKind(IntEnum):       # otf_session_event_kind (session.h)
+    ENGAGED = 1
+    DISENGAGED = 2
+    BOUND = 3
+    ESCAPED = 4
+    FAULT = 5
+    CLEARED = 6
+    SPHERE_ADDED = 7
+    SPHERE_LOST = 8
+    FINISHED = 9
+
+
+class SessionSphereFlag(IntFlag):  # otf_session_sphere_flag (session.h)
+    IN_VIEW = 1
+    SEEN = 2
+    HELD = 4
 
 
 class PixelFormat(IntEnum):      # otf_pixel_format (vision.h)
@@ -187,6 +247,15 @@ class CameraTiming(IntEnum):    # otf_camera_timing (drivers: camera.h)
     RECORDED = 3
 
 
+class DetectorLimit(IntEnum):   # otf_detector_limit (drivers: detector.h)
+    MAX_CHANNELS = 8
+
+
+class DetectorUnit(IntEnum):    # otf_detector_value_unit (drivers: detector.h)
+    VOLTS = 0
+    UM = 1
+
+
 class SimClock(IntEnum):        # otf_sim_clock (drivers: sim.h)
     REAL = 0
     MANUAL = 1
@@ -238,9 +307,18 @@ C_ENUMS = {
     "otf_image_model": (ImageModel, "OTF_MODEL_"),
     "otf_contrast": (Contrast, "OTF_CONTRAST_"),
     "otf_sphere_flag": (SphereFlag, "OTF_SPHERE_"),
+    "otf_session_outcome": (SessionOutcome, "OTF_OUTCOME_"),
+    "otf_session_finish_reason": (FinishReason, "OTF_FINISH_"),
+    "otf_feedback_mode": (FeedbackMode, "OTF_FEEDBACK_"),
+    "otf_session_invalid": (SessionInvalid, "OTF_INVALID_"),
+    "otf_session_flag": (SessionFlag, "OTF_SESSION_"),
+    "otf_session_event_kind": (EventKind, "OTF_EVENT_"),
+    "otf_session_sphere_flag": (SessionSphereFlag, "OTF_SPHERE_"),
 }
 # The drivers library's own enums (drivers/include/otforce/).
 C_DRIVER_ENUMS = {"otf_axis_bit": (AxisBit, "OTF_AXIS_"),
+                  "otf_detector_limit": (DetectorLimit, "OTF_DETECTOR_"),
+                  "otf_detector_value_unit": (DetectorUnit, "OTF_DETECTOR_UNIT_"),
                   "otf_camera_timing": (CameraTiming, "OTF_CAMERA_TIMING_"),
                   "otf_sim_clock": (SimClock, "OTF_SIM_CLOCK_"),
                   "otf_sim_specimen": (SimSpecimen, "OTF_SIM_SPECIMEN_"),

@@ -183,7 +183,7 @@ class Guidance(Handle):
 
 
 class Governor(Handle):
-    """Governor(start_um, max_speed_um_s=42.4, travel_min_um=(0,0,0),
+    """Governor(start_um, max_speed_um_s=33.92, travel_min_um=(0,0,0),
     travel_max_um=(80,80,80), max_dt_s=0.01)."""
 
     _kind = "governor"

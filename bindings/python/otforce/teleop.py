@@ -1,6 +1,7 @@
 """One haptic tick of the teleoperation loop (otforce/teleop.h; physics.md sections 2-5).
-One Teleop per thread; it uses its Guidance and Governor, which it keeps referenced and
-which must stay open (a tick on a closed one raises ValueError)."""
+One Teleop per thread. The C handle keeps its guidance and governor alive (common.h,
+"Ownership"), so closing them first changes nothing. otforce.Session runs a whole rig on
+top of it."""
 from __future__ import annotations
 
 import ctypes
@@ -23,7 +24,8 @@ _V3 = c_double * 3
 class TeleopOptions(Structure):
     _fields_ = [("struct_size", c_uint32), ("beam_camera_um", _V3),
                 ("haptic_stale_s", c_double), ("stage_stale_s", c_double),
-                ("camera_stale_s", c_double)]
+                ("camera_stale_s", c_double), ("max_force_step_N", c_double),
+                ("max_tick_gap_s", c_double)]
 
 
 class TeleopInput(Structure):
@@ -63,8 +65,9 @@ class Tick:
 
 
 class Teleop(Handle):
-    """Teleop(guidance, governor, frames, beam_camera_um=(0,0,0), haptic_stale_s=0.005,
-    stage_stale_s=0.25, camera_stale_s=0.5)."""
+    """Teleop(guidance, governor, frames, beam_camera_um=..., haptic_stale_s=0.005,
+    stage_stale_s=0.25, camera_stale_s=0.5, max_force_step_N=0.05, max_tick_gap_s=0.05).
+    beam_camera_um, where the beam sits in the camera frame, has no default."""
 
     _kind = "teleop"
 
@@ -73,18 +76,10 @@ class Teleop(Handle):
         o = options(TeleopOptions, "otf_teleop_options_init", opts)
         self._create("otf_teleop_new", guidance.ptr, governor.ptr, frames.ptr,
                      ctypes.byref(o))
-        # The C handle uses these two for its whole life (teleop.h).
-        self._guidance, self._governor = guidance, governor
-
-    def _check_inputs(self) -> None:
-        for h in (self._guidance, self._governor):
-            if h.closed:
-                raise ValueError(f"this teleop's otf_{h._kind} handle was closed")
 
     def engage(self, stylus_mm: Any, time_s: float) -> None:
         """Engages at stylus_mm (mm) and time_s (s): the stylus origin is re-indexed
         there so the sphere does not jump, the force ramps in and any fault is cleared."""
-        self._check_inputs()
         s = _arrays.vec3("stylus_mm", stylus_mm)
         self._call("otf_teleop_engage", _arrays.dptr(s), time_s)
 
@@ -100,7 +95,6 @@ class Teleop(Handle):
         ages of the newest haptic, stage and camera readings (haptic_age_s,
         stage_age_s, camera_age_s, s) drive the watchdog. Returns a Tick: the force for
         the device (N) and the stage target (um)."""
-        self._check_inputs()
         i = result(TeleopInput)
         i.faults, i.time_s = int(faults), time_s
         i.stylus_mm[:] = list(_arrays.vec3("stylus_mm", stylus_mm))

@@ -6,10 +6,10 @@ import typing
 
 import otforce
 from otforce import (calibration, drivers, frames, guidance, learning, metrics, physics,
-                     scene, teleop, trap, vision)
+                     scene, session, teleop, trap, vision)
 
-MODULES = [calibration, drivers, frames, guidance, learning, metrics, physics, scene, teleop,
-           trap, vision]
+MODULES = [calibration, drivers, frames, guidance, learning, metrics, physics, scene, session,
+           teleop, trap, vision]
 # Where every parameter must be explained in the docstring (units, meaning).
 EXPLAINED = [calibration, learning, metrics, physics]
 

@@ -1,5 +1,6 @@
 """The drivers binding against the simulated devices and a recorded camera: open by URI,
 read, move, grab as NumPy; device errors carry the drivers library's messages."""
+import os
 import time
 
 import numpy as np
@@ -85,3 +86,61 @@ def test_camera_grabs_numpy_frames(tmp_path):
     with pytest.raises(otforce.OtfError) as e:
         drivers.Camera(f"file://{tmp_path}/nothing_*.png")
     assert e.value.message
+
+
+def test_detector_sees_the_sim_beads_offset_over_rd():
+    beam = np.array([50.0, 50.0, 41.925])
+    with drivers.SimWorld("py-detector", clock=drivers.SimClock.MANUAL, beam_camera_um=beam) as world, \
+            drivers.Detector("sim:?world=py-detector&noise_V=0&rd_um_per_V=0.25,0.5") as det:
+        assert det.channels == ["x", "y"]
+        assert det.channel_range(1) == (-10.0, 10.0)
+        assert world.trap() == 2
+        for _ in range(20):
+            world.advance(0.005)
+            volts, info = det.read()
+            _, bead = world.bead()
+            offset = bead - (beam - world.stage_um)
+            assert volts.shape == (2,) and info["saturated"] == 0
+            np.testing.assert_allclose(volts * [0.25, 0.5], offset[:2], atol=1e-9)
+            np.testing.assert_allclose(drivers.detector_offset_um(volts, [0.25, 0.5]), offset[:2], atol=1e-9)
+        assert abs(info["time_s"] - world.time_s) <= 0.0005
+        with pytest.raises(otforce.OtfError) as e:
+            det.channel_range(2)
+        assert e.value.status == otforce.Status.E_INVALID_ARG and "channel 2 does not exist" in e.value.message
+    np.testing.assert_allclose(drivers.detector_offset_um([1.0, 2.0], 0.5, zero_V=[0.5, 0.0]), [0.25, 1.0])
+    with pytest.raises(otforce.OtfError) as e:
+        drivers.detector_offset_um([1.0], 0.0)
+    assert e.value.status == otforce.Status.E_INVALID_ARG and "rd_um_per_V[0]" in e.value.message
+
+
+def test_detector_replays_a_trace_and_ends(tmp_path):
+    trace = tmp_path / "trace.csv"
+    trace.write_text("t_s,sum_V\n0,1.5\n0.001,-2.5\n")
+    with drivers.Detector(f"replay:{trace}?pace=rows") as det:
+        assert det.channels == ["sum"] and det.channel_range(0) == (-2.5, 1.5)
+        assert det.read()[0].tolist() == [1.5]
+        volts, info = det.read()
+        assert volts.tolist() == [-2.5] and info["index"] == 1
+        with pytest.raises(otforce.OtfError) as e:
+            det.read()
+        assert e.value.status == otforce.Status.E_END_OF_STREAM
+        assert det.fault == otforce.Status.OK
+
+
+FAKE_COMEDI = os.environ.get("OTFORCE_TEST_FAKE_COMEDI", "")
+
+
+@pytest.mark.skipif(not FAKE_COMEDI, reason="the stand-in libcomedi is built by the C tests (ctest sets it)")
+def test_detector_reads_comedi_through_the_stand_in_libcomedi():
+    with drivers.Detector(f"comedi:///dev/comedi0?channels=1,0&range=1&lib={FAKE_COMEDI}") as det:
+        assert det.channels == ["ai1", "ai0"]
+        volts, info = det.read()
+        np.testing.assert_allclose(volts, [0x9000 / 65535 * 10 - 5, 0x8000 / 65535 * 10 - 5], rtol=0, atol=1e-12)
+        assert det.device_info["driver"] == "comedi_test"
+    for uri, status, fragment in [
+            ("comedi:///dev/comedi9", otforce.Status.E_INVALID_ARG, "cannot open /dev/comedi9"),
+            ("comedi:///dev/comedi0?channels=3,3", otforce.Status.E_INVALID_ARG, "lists channel 3 twice"),
+            ("comedi:///dev/comedi0?subdevice=1", otforce.Status.E_INVALID_ARG, "not an analog input")]:
+        with pytest.raises(otforce.OtfError) as e:
+            drivers.Detector(f"{uri}{'&' if '?' in uri else '?'}lib={FAKE_COMEDI}")
+        assert e.value.status == status and fragment in e.value.message

@@ -238,9 +238,13 @@ def test_teleop_tick_steers_and_faults():
             otforce.Teleop(g, gov, frames, beam_um=(0, 0, 0))
         with pytest.raises(ValueError, match="3 values"):
             otforce.Teleop(g, gov, frames, beam_camera_um=(0, 0))
+        with pytest.raises(otforce.OtfError, match="beam_camera_um is not set"):
+            otforce.Teleop(g, gov, frames)
+        # The teleop keeps its guidance and governor alive (common.h, "Ownership").
         gov.close()
-        with pytest.raises(ValueError, match="otf_governor handle was closed"):
-            tele.tick(0.006, [0, 0, 0])
+        g.close()
+        tele.engage([0, 0, 0], 0.006)
+        assert tele.tick(0.007, [0, 0, 0]).flags & otforce.TeleopFlag.ENGAGED
 
 
 # --- vision (otforce/vision.h) ----------------------------------------------------------
@@ -278,6 +282,19 @@ def test_vision_8bit_and_empty_frames():
     with otforce.vision.Vision() as vision:
         assert len(vision.detect(frame)) == 1
         assert vision.detect(np.full((64, 64), 10, dtype=np.uint8)) == []
+
+
+def test_vision_regions_and_a_followed_bead():
+    frame = otforce.vision.render([(30.3, 40.6, 8.0), (120.2, 110.7, 9.0)], 160, 160, seed=2)
+    with otforce.vision.Vision() as vision:
+        (s,) = vision.detect_roi(frame, x=80, y=70, width=80, height=90)
+        assert abs(s.x_px - 120.2) < 0.1 and abs(s.y_px - 110.7) < 0.1
+        for seed in range(3):
+            (s,) = vision.detect_roi(otforce.vision.render([(30.3, 40.6, 8.0)], 64, 64, seed=seed),
+                                     single_sphere=1)
+            assert abs(s.x_px - 30.3) < 0.15
+        with pytest.raises(otforce.OtfError):
+            vision.detect_roi(frame, x=150, width=20)
 
 
 def test_vision_refuses_bad_frames():

@@ -9,7 +9,7 @@ import cheader
 import otforce
 from otforce import _library
 from otforce.enums import C_DRIVER_ENUMS, C_ENUMS
-from otforce import calibration, drivers, frames, guidance, learning, metrics, scene, teleop, trap, vision
+from otforce import calibration, drivers, frames, guidance, learning, metrics, scene, session, teleop, trap, vision
 
 INCLUDE = os.environ.get("OTFORCE_INCLUDE", "")
 GENERATED = os.environ.get("OTFORCE_GENERATED_INCLUDE", "")
@@ -37,18 +37,23 @@ STRUCTS = {"otf_frames_options": frames.FramesOptions, "otf_scene_options": scen
            "otf_teleop_output": teleop.TeleopOutput,
            "otf_stage_options": drivers.StageOptions, "otf_haptic_options": drivers.HapticOptions,
            "otf_camera_options": drivers.CameraOptions,
+           "otf_detector_options": drivers.DetectorOptions, "otf_detector_sample": drivers.DetectorSample,
            "otf_stage_stream_status": drivers.StageStreamStatus, "otf_camera_frame": drivers.CameraFrame,
            "otf_sim_world_options": drivers.SimWorldOptions, "otf_sim_event": drivers.SimEvent,
            "otf_vision_options": vision.VisionOptions, "otf_sphere": vision.SphereStruct,
            "otf_render_options": vision.RenderOptions, "otf_tracker_options": vision.TrackerOptions,
-           "otf_track": vision.TrackStruct}
+           "otf_track": vision.TrackStruct, "otf_vision_roi": vision.VisionRoi,
+           "otf_session_options": session.SessionOptions, "otf_session_input": session.SessionInput,
+           "otf_session_output": session.SessionOutput, "otf_session_event": session.SessionEventStruct,
+           "otf_session_summary": session.SessionSummaryStruct}
 HANDLES = {"otf_frames": frames.FramesPtr, "otf_scene": scene.ScenePtr,
            "otf_guidance": guidance.GuidancePtr, "otf_governor": guidance.GovernorPtr,
            "otf_trap": trap.TrapPtr, "otf_teleop": teleop.TeleopPtr,
            "otf_stage": drivers.StagePtr, "otf_haptic": drivers.HapticPtr,
            "otf_camera": drivers.CameraPtr, "otf_sim_world": drivers.SimWorldPtr,
+           "otf_detector": drivers.DetectorPtr,
            "otf_vision": vision.VisionPtr,
-           "otf_tracker": vision.TrackerPtr}
+           "otf_tracker": vision.TrackerPtr, "otf_session": session.SessionPtr}
 
 
 @pytest.fixture(scope="module")
@@ -101,15 +106,22 @@ def test_every_declared_function_matches_the_header(table, which, request):
 # version pair (declared at load time, before the table) and the flat companions that
 # exist for callers without structs (bindings/labview); Python binds the struct forms.
 UNBOUND = {"otf_last_error", "otf_version", "otf_version_string", "otf_guidance_evaluate_flat",
-           "otf_teleop_tick_flat"}
-UNBOUND_ENUMS = {"otf_guidance_flat", "otf_teleop_flat"}
+           "otf_teleop_tick_flat", "otf_teleop_new_flat", "otf_session_new_flat",
+           "otf_session_frame_gray8", "otf_session_frame_gray16", "otf_session_detections_flat",
+           "otf_session_tick_flat", "otf_session_events_flat", "otf_session_get_summary_flat",
+           "otf_session_get_feedback_flat"}
+UNBOUND_ENUMS = {"otf_guidance_flat", "otf_teleop_flat", "otf_session_flat", "otf_session_summary_flat",
+                 "otf_session_feedback_flat"}
+UNBOUND_DRIVERS = {"otf_stage_stream_status_flat", "otf_camera_grab_frame_gray8", "otf_camera_grab_frame_gray16",
+                   "otf_detector_read_flat"}
+UNBOUND_DRIVER_ENUMS = {"otf_stage_status_flat", "otf_camera_frame_flat", "otf_detector_sample_flat"}
 
 
 def test_every_header_function_is_bound(header, drivers_header):
     assert set(header.functions) - set(_library.declared) == UNBOUND
     own = set(drivers_header.functions) - set(header.functions)
     # The thread message pointer: the binding reads the copy instead.
-    assert own - set(_library.declared_drivers) == {"otf_drivers_last_error"}
+    assert own - set(_library.declared_drivers) == {"otf_drivers_last_error"} | UNBOUND_DRIVERS
 
 
 def test_structs_match_the_header(header, drivers_header):
@@ -123,7 +135,7 @@ def test_structs_match_the_header(header, drivers_header):
 
 def test_enums_match_the_header(header, drivers_header):
     assert set(C_ENUMS) == set(header.enums) - UNBOUND_ENUMS
-    assert set(C_DRIVER_ENUMS) == set(drivers_header.enums) - set(header.enums)
+    assert set(C_DRIVER_ENUMS) == set(drivers_header.enums) - set(header.enums) - UNBOUND_DRIVER_ENUMS
     for table, h in ((C_ENUMS, header), (C_DRIVER_ENUMS, drivers_header)):
         for cname, (py, prefix) in table.items():
             assert {prefix + m.name: m.value for m in py} == h.enums[cname], cname
