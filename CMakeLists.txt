@@ -13,10 +13,24 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-option(OTF_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# A sanitizer build (OTF_SANITIZE): AddressSanitizer with UndefinedBehaviorSanitizer (the asan
+# and fuzz presets), or ThreadSanitizer (the tsan preset, whose tests are the threaded ones:
+# label threads, tests/CMakeLists.txt). They cannot share a process. Whatever a sanitizer
+# build skips (Valgrind, the ABI baseline, the wheel) tests OTF_SANITIZE, so both are covered.
+option(OTF_SANITIZE "Build everything with the sanitizer named by OTF_SANITIZER" OFF)
+set(OTF_SANITIZER address CACHE STRING "With OTF_SANITIZE: address (ASan and UBSan) or thread (TSan)")
+set_property(CACHE OTF_SANITIZER PROPERTY STRINGS address thread)
+set(OTF_TSAN OFF)
 if(OTF_SANITIZE)
-  set(OTF_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all
-      -fno-omit-frame-pointer)
+  if(OTF_SANITIZER STREQUAL "address")
+    set(OTF_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all
+        -fno-omit-frame-pointer)
+  elseif(OTF_SANITIZER STREQUAL "thread")
+    set(OTF_TSAN ON)
+    set(OTF_SANITIZER_FLAGS -fsanitize=thread -fno-omit-frame-pointer)
+  else()
+    message(FATAL_ERROR "OTF_SANITIZER is '${OTF_SANITIZER}'; it takes address or thread")
+  endif()
   add_compile_options(${OTF_SANITIZER_FLAGS})
   add_link_options(${OTF_SANITIZER_FLAGS})
 endif()
@@ -70,6 +84,10 @@ file(RELATIVE_PATH OTF_BIN_TO_LIB /p/${CMAKE_INSTALL_BINDIR} /p/${CMAKE_INSTALL_
 set(OTF_TOOL_RPATH "$ORIGIN/${OTF_BIN_TO_LIB}")
 
 add_subdirectory(libotforce)
+if(OTF_TSAN)
+  # OpenCV's parallel loops on the calling thread: TSan cannot see TBB's synchronisation.
+  target_sources(otforce PRIVATE tests/threads/opencv_serial.cpp)
+endif()
 find_package(PkgConfig REQUIRED)
 if(OTF_BUILD_DRIVERS)
   add_subdirectory(drivers)

@@ -73,6 +73,7 @@ set(OTF_MAN_NAME_otf-learn "fit a learning curve y = a exp(-b x) + c to trial da
 set(OTF_MAN_NAME_otf-vision "detect, classify, track and render microspheres in camera frames")
 set(OTF_MAN_NAME_otf-stage "drive an XYZ piezo stage by device URI")
 set(OTF_MAN_NAME_otf-haptic "read and drive a haptic device by device URI")
+set(OTF_MAN_NAME_otf-detector "read a position detector (quadrant photodiode, DAQ card) by device URI")
 set(OTF_MAN_NAME_otf-emu "pseudo-terminal emulators of the stage and haptic-device protocols")
 
 get_property(OTF_INSTALLED_TOOLS GLOBAL PROPERTY OTF_INSTALLED_TOOLS)

@@ -30,6 +30,15 @@ add_library(otforce SHARED
   src/guidance/planner.cpp
   src/metrics/metrics.cpp
   src/teleop/teleop.cpp
+  src/feedback/bead_filter.cpp
+  src/feedback/escape_cue.cpp
+  src/feedback/passivity.cpp
+  src/feedback/trap_feedback.cpp
+  src/session/event_queue.cpp
+  src/session/scene_sync.cpp
+  src/session/session.cpp
+  src/session/stage_history.cpp
+  src/capi/session.cpp
   src/capi/common.cpp
   src/capi/frames.cpp
   src/capi/physics.cpp

@@ -31,9 +31,14 @@ target_include_directories(test_calibration SYSTEM PRIVATE ${FFTW3_INCLUDE_DIR})
 target_link_libraries(test_calibration PRIVATE ${FFTW3_LIB})
 target_compile_definitions(test_learning PRIVATE OTF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
-# libotforce_drivers: the sim backends directly, the serial ones against otf-emu.
+# libotforce_drivers: the sim backends directly, the serial ones against otf-emu. The label
+# is drivers unless a third argument names another.
 function(otf_driver_test name source)
-  otf_check_test(${name} drivers ${source})
+  set(label drivers)
+  if(ARGC GREATER 2)
+    set(label ${ARGV2})
+  endif()
+  otf_check_test(${name} ${label} ${source})
   target_link_libraries(${name} PRIVATE otforce::otforce_drivers)
   target_compile_definitions(${name} PRIVATE OTF_EMU_PATH="$<TARGET_FILE:otf-emu>")
   add_dependencies(${name} otf-emu)
@@ -49,6 +54,21 @@ target_link_libraries(fake_hd PRIVATE Threads::Threads m)
 otf_driver_test(test_haptic drivers/test_haptic.c)
 otf_driver_test(test_camera drivers/test_camera.c)
 otf_driver_test(test_sim drivers/test_sim.c)
+# The LabVIEW-style program: the session on the drivers' sim: devices, subset calls only.
+otf_driver_test(test_labview_session unit/test_labview_session.c unit)
+# A stand-in for comedilib's libcomedi.so.0, so the comedi: detector runs its real dlopen
+# path; its calls are declared by comedilib.h, so their signatures are comedilib's.
+add_library(fake_comedi SHARED support/fake_comedi.c)
+set_target_properties(fake_comedi PROPERTIES OUTPUT_NAME comedi LIBRARY_OUTPUT_DIRECTORY
+                      ${CMAKE_CURRENT_BINARY_DIR}/fake-comedi)
+target_include_directories(fake_comedi SYSTEM PRIVATE ${COMEDI_INCLUDE_DIRS})
+target_link_libraries(fake_comedi PRIVATE Threads::Threads m)
+otf_driver_test(test_detector drivers/test_detector.c)
+target_compile_definitions(test_detector PRIVATE FAKE_COMEDI_PATH="$<TARGET_FILE:fake_comedi>")
+target_link_libraries(test_detector PRIVATE ${CMAKE_DL_LIBS})
+add_dependencies(test_detector fake_comedi)
+otf_driver_test(test_roi_detector drivers/test_roi_detector.c)
+target_compile_definitions(test_roi_detector PRIVATE OTF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_compile_definitions(test_camera PRIVATE OTF_STACKS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # Every exchange row of docs/protocols/ against the driver (its internals, through a scripted
 # link) and against otf-emu; the OpenHaptics rows against the stand-in libHD's call log.
@@ -103,8 +123,12 @@ add_test(NAME abi.drivers_symbols
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/abi/symbols.sh ${OTF_DRIVERS_INCLUDE}
                  ${PROJECT_SOURCE_DIR}/drivers/otforce_drivers.map
                  $<TARGET_FILE:otforce_drivers>)
+# comedi: loads libcomedi at run time: the drivers library must not need it to load.
+add_test(NAME abi.drivers_no_comedi_link
+         COMMAND sh -c "readelf -d \"$1\" | grep NEEDED; ! readelf -d \"$1\" | grep -q 'NEEDED.*libcomedi'"
+                 sh $<TARGET_FILE:otforce_drivers>)
 set_tests_properties(abi.drivers_header_c89 abi.drivers_header_c99 abi.drivers_header_cxx17
-                     abi.drivers_header_lint abi.drivers_symbols PROPERTIES LABELS abi)
+                     abi.drivers_header_lint abi.drivers_symbols abi.drivers_no_comedi_link PROPERTIES LABELS abi)
 
 # An outside project finds the installed library by find_package and by pkg-config.
 list(JOIN OTF_SANITIZER_FLAGS " " OTF_CONSUMER_FLAGS)
@@ -168,6 +192,10 @@ otf_check_test(test_governor unit unit/test_governor.c)
 otf_check_test(test_planner unit unit/test_planner.c)
 otf_check_test(test_metrics unit unit/test_metrics.c)
 otf_check_test(test_teleop unit unit/test_teleop.c)
+otf_check_test(test_session unit unit/test_session.c)
+otf_check_test(test_session_alloc unit unit/test_session_alloc.c)
+otf_check_test(test_session_threads unit unit/test_session_threads.c)
+otf_check_test(test_feedback unit unit/test_feedback.c)
 
 # Valgrind's leak check of the tools, on their success and their error paths (the asan
 # preset runs them under LeakSanitizer as well).
@@ -248,6 +276,9 @@ otf_tool_test(calibrate_escape_plot 0 "escape speed \\(median\\) +9[0-9]\\.[0-9]
               ${CALIBRATE} ${ESCAPE_ARGS} --plot ${CMAKE_CURRENT_BINARY_DIR}/escape.png)
 otf_tool_test(calibrate_escape_logistic 0 "\"escape_velocity_spread_um_s\": "
               ${CALIBRATE} ${ESCAPE_ARGS} --distribution logistic --json)
+# Every ramp escapes in the same leg of a stepped ramp: no spread to fit, said as such.
+otf_tool_test(calibrate_escape_one_leg 1 "every ramp that escaped \\(3 of 3\\) did so at the same stage speed, 60 um/s, so the spread of escape speeds cannot be fitted: record the ramps with a finer speed step"
+              ${CALIBRATE} escape ${DATA}/one_leg_ramps.csv --radius-um 1.75 --temperature-c 20 --height-um 1.925)
 otf_tool_test(calibrate_escape_bad_distribution 2 "--distribution takes 'normal' or 'logistic'"
               ${CALIBRATE} ${ESCAPE_ARGS} --distribution weibull)
 otf_tool_test(calibrate_escape_negative_radius 3 "radius_um is -1"
@@ -277,7 +308,7 @@ otf_tool_test(calibrate_psd_plot 0 "corner frequency +4[0-9]\\.[0-9]+ +Hz"
               --plot ${CMAKE_CURRENT_BINARY_DIR}/psd.png)
 otf_tool_test(calibrate_psd_height_below_radius 3 "height_um \\(1\\) must exceed radius_um"
               ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --height-um 1)
-otf_tool_test(calibrate_psd_too_few 3 "at least 512 samples"
+otf_tool_test(calibrate_psd_too_few 3 "at least 256 samples"
               ${CALIBRATE} psd ${DATA}/bad/short_trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20)
 otf_tool_test(calibrate_psd_blur_too_long 3 "longer than the frame interval"
               ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --camera-exposure-s 0.01)
@@ -364,8 +395,11 @@ otf_files_test(calibrate_spike 1 "which is not a calibration"
   ${CALIBRATE} psd ${FILES}/spike.csv --sample-rate-hz 1000 --radius-um 1.75 --temperature-c 20)
 otf_tool_test(calibrate_psd_above_nyquist 2 "--fit-max-hz 3000 is above the Nyquist frequency of 5000 Hz sampling: use at most 2500 Hz"
   ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --fit-max-hz 3000)
-otf_tool_test(calibrate_psd_few_blocks 2 "--block-length 8192 leaves 4 blocks of this 32768-sample trace, and the fit averages at least 8: use --block-length 4096 or less"
-  ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --block-length 8192)
+otf_tool_test(calibrate_psd_few_blocks 2 "--block-length 16384 leaves 2 blocks of this 32768-sample trace, and the fit averages at least 4: use --block-length 8192 or less"
+  ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --block-length 16384)
+# Four blocks are enough: the same trace in blocks of 8192 is a calibration.
+otf_tool_test(calibrate_psd_four_blocks 0 "\"blocks\": 4,"
+  ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --block-length 8192 --json)
 otf_tool_test(calibrate_psd_diode_needs_detector 2 "--diode-frequency-hz and --diode-alpha fix the photodiode model: they need --detector diode"
   ${CALIBRATE} psd ${DATA}/trace.csv --sample-rate-hz 5000 --radius-um 1.75 --temperature-c 20 --diode-alpha 0.3)
 otf_tool_test(calibrate_psd_bad_units 2 "--units takes um, nm or V, not 'mV'"
@@ -437,13 +471,47 @@ add_test(NAME bench.tools_runs
 set_tests_properties(bench.tools_runs PROPERTIES LABELS bench)
 add_custom_target(bench-tools COMMAND ${OTF_PYTHON} ${BENCH_TOOLS_ARGS} --repeats 21
                   DEPENDS otf-calibrate otf-learn startup_baseline USES_TERMINAL)
+# The haptic loop with and without real-time priority, on an idle machine and with every
+# core busy (README, Reliability); ctest runs it briefly, `--target bench-haptic-load` in full.
+if(NOT OTF_SANITIZE)  # a sanitizer's slowdown is not the loop's timing
+  add_test(NAME bench.haptic_load_runs
+           COMMAND ${OTF_EXPECT} 0 "\"busy_no_realtime\": {.*\"lost_periods\": [0-9]+"
+                   ${OTF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_haptic_load.py
+                   --teleop $<TARGET_FILE:otf-teleop> --seconds 1 --busy 1)
+  set_tests_properties(bench.haptic_load_runs PROPERTIES LABELS bench TIMEOUT 120)
+endif()
+add_custom_target(bench-haptic-load
+                  COMMAND ${OTF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_haptic_load.py
+                          --teleop $<TARGET_FILE:otf-teleop> --seconds 10
+                  DEPENDS otf-teleop USES_TERMINAL)
+# The camera region of interest as the position detector at 1000 frames/s: a frame's work,
+# and the rate in real time as the machine is and with every core busy (README, Measured
+# trap force); ctest runs it briefly, `--target bench-roi-detector` in full.
+add_executable(bench_roi_detector bench/bench_roi_detector.c)
+target_include_directories(bench_roi_detector PRIVATE support)
+target_link_libraries(bench_roi_detector PRIVATE otforce::otforce_drivers m)
+if(NOT OTF_SANITIZE)  # a sanitizer's slowdown is not the detector's rate
+  add_test(NAME bench.roi_detector_runs
+           COMMAND ${OTF_EXPECT} 0 "\"work_grab_and_detect_median_ms\": [0-9.]+, .*\"busy\": {.*\"frame_rate_hz\": [0-9.]+"
+                   $<TARGET_FILE:bench_roi_detector> --seconds 0.3 --busy 1)
+  set_tests_properties(bench.roi_detector_runs PROPERTIES LABELS bench)
+endif()
+add_custom_target(bench-roi-detector COMMAND bench_roi_detector --seconds 10 --busy 2
+                  DEPENDS bench_roi_detector USES_TERMINAL)
 # The simulated rig's camera and stage (README, Device drivers: the simulated rig).
 add_executable(bench_sim_rig bench/bench_sim_rig.c)
+target_include_directories(bench_sim_rig PRIVATE support)
 target_link_libraries(bench_sim_rig PRIVATE otforce::otforce_drivers m)
 add_test(NAME bench.sim_rig_runs
          COMMAND ${OTF_EXPECT} 0 "\"render_full_frame_384px_median_ms\": [0-9.]+, .*\"realtime_frames_per_s\": [0-9.]+, .*\"stage_readings_per_s\": [0-9.]+"
                  $<TARGET_FILE:bench_sim_rig> --seconds 0.5)
 set_tests_properties(bench.sim_rig_runs PROPERTIES LABELS bench)
+# The rig session's tick and frame, each beside its part done alone in the same run.
+add_executable(bench_session bench/bench_session.c)
+target_link_libraries(bench_session PRIVATE otforce::otforce m)
+add_test(NAME bench.session_runs COMMAND ${OTF_EXPECT} 0 "\"session_tick_ns\": [0-9]+, \"teleop_tick_ns\": [0-9]+"
+                 $<TARGET_FILE:bench_session> 3)
+set_tests_properties(bench.session_runs PROPERTIES LABELS bench)
 
 # otf-stage and otf-haptic, on the sim: devices and against otf-emu.
 set(STAGE $<TARGET_FILE:otf-stage>)
@@ -512,10 +580,60 @@ otf_tool_test(haptic_sim_endless_replay 3 "'/dev/zero' is not a regular file" ${
 set_tests_properties(tools.haptic_sim_endless_replay PROPERTIES TIMEOUT 5)
 otf_tool_test(haptic_sim_operator 0 "\"buttons\":0" ${HAPTIC} "sim:?world=tool&engage=never" read --json)
 otf_tool_test(haptic_list 0 "^\\{\"ports\":\\[" ${HAPTIC} list --json)
+# otf-detector on the sim: rig, the stand-in libcomedi and the machine's own comedilib.
+set(DETECTOR $<TARGET_FILE:otf-detector>)
+set(FAKE_COMEDI "lib=$<TARGET_FILE:fake_comedi>")
+otf_tool_test(detector_info_comedi 0 "\"channels\":2.0,\"ai0_min_V\":-10.0.*\"ai1_V\":1.250171.*\"driver\":\"comedi_test\""
+              ${DETECTOR} "comedi:///dev/comedi0?channels=0,1&${FAKE_COMEDI}" info --json)
+otf_tool_test(detector_read_csv 0 "^t_s,x_V,y_V$"
+              ${DETECTOR} "comedi:///dev/comedi0?channels=0,1&names=x,y&${FAKE_COMEDI}" read --seconds 0.05 --csv)
+otf_tool_test(detector_read_sim 0 "\"samples\":[1-9][0-9]+\.0,.*\"x_sd_V\":0\.00[12]"
+              ${DETECTOR} "sim:?world=detector-tool&noise_V=0.0015" read --seconds 0.1 --json)
+otf_tool_test(detector_missing_device 3 "cannot open /dev/comedi9: No such file or directory"
+              ${DETECTOR} "comedi:///dev/comedi9?${FAKE_COMEDI}" info)
+otf_tool_test(detector_duplicate_channel 3 "channels lists channel 1 twice"
+              ${DETECTOR} "comedi:///dev/comedi0?channels=1,1&${FAKE_COMEDI}" read)
+otf_tool_test(detector_bad_subdevice 3 "subdevice 1 of /dev/comedi0 is an analog output subdevice"
+              ${DETECTOR} "comedi:///dev/comedi0?subdevice=1&${FAKE_COMEDI}" info)
+otf_tool_test(detector_no_libcomedi 1 "cannot load /nonexistent/libcomedi.so.0"
+              ${DETECTOR} "comedi:///dev/comedi0?lib=/nonexistent/libcomedi.so.0" info)
+if(NOT OTF_SANITIZE)  # there rendering and detecting a frame takes 20 ms
+  otf_tool_test(detector_roi_read 0 "\"undetected\":0\\.0,.*\"detect_ms_median\":0\\.[0-9]+"
+                ${DETECTOR} "roi+sim:?world=detector-roi&fps=1000&roi=218,218,64,64&min_rate_hz=100" read --seconds 0.3 --json)
+endif()
+otf_tool_test(detector_roi_needs_geometry 3 "a camera detector needs the rig's geometry"
+              ${DETECTOR} roi+file://${CMAKE_CURRENT_SOURCE_DIR}/data/real/beads_ch3.png info)
+otf_tool_test(detector_roi_takes_no_rd 2 "--rd-um-per-V and --zero-V go with a detector in volts"
+              ${DETECTOR} "roi+sim:?world=detector-roi&fps=1000&roi=218,218,64,64&min_rate_hz=1" read --seconds 0.1
+              --rd-um-per-V 0.5)
+otf_tool_test(detector_bad_scheme 3 "unknown detector scheme 'qpd:'" ${DETECTOR} qpd: info)
+otf_tool_test(detector_csv_alone 2 "--csv goes with read --seconds" ${DETECTOR} sim: read --csv)
+otf_tool_test(detector_help 0 "^usage: otf-detector" ${DETECTOR} --help)
+otf_tool_test(detector_version 0 "^otf-detector \\(otforce\\) ${PROJECT_VERSION}$" ${DETECTOR} --version)
+otf_tool_test(detector_list 0 "^\\{\"devices\":\\[" ${DETECTOR} list --json)
+# comedilib itself (Debian libcomedi0, installed by tools/setup): this machine's kernel has
+# no Comedi, so the real library's comedi_open finds no device: bad input, exit 3.
+if(EXISTS /usr/lib/libcomedi.so.0 OR EXISTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libcomedi.so.0)
+  otf_tool_test(detector_real_comedilib_no_device 3 "cannot open /dev/comedi-otf-none: No such file or directory \\(comedi_errno 2\\)"
+                ${DETECTOR} "comedi:///dev/comedi-otf-none" info)
+endif()
+# A trace recorded with --csv plays back as the detector (a fixture orders them).
+set(OTF_DETECTOR_TRACE ${CMAKE_CURRENT_BINARY_DIR}/detector-trace.csv)
+add_test(NAME tools.detector_record
+         COMMAND sh -c "\"$1\" \"$2\" read --seconds 0.1 --csv > \"$3\"" sh ${DETECTOR}
+                 "comedi:///dev/comedi0?channels=3,4&names=x,y&${FAKE_COMEDI}" ${OTF_DETECTOR_TRACE})
+otf_tool_test(detector_replay 0 "\"samples\":[1-9][0-9]+\.0,.*\"x_mean_V\":3\.750209.*\"x_mean_um\":1\.87510"
+              ${DETECTOR} "replay:${OTF_DETECTOR_TRACE}?pace=rows" read --seconds 5 --rd-um-per-V 0.5 --json)
+set_tests_properties(tools.detector_record PROPERTIES LABELS tools FIXTURES_SETUP detector_trace)
+set_tests_properties(tools.detector_replay PROPERTIES FIXTURES_REQUIRED detector_trace)
+add_dependencies(otf-detector fake_comedi)
+
 # The drivers benchmark runs end to end (its figures are for reading, not asserting; the
 # stall must be found as a timeout).
 otf_tool_test(bench_drivers 0 "\"mode\":\"stream thread [^}]*\"targets_superseded\":[0-9]+.*\"haply_stall_detection\":\\{\"timeout_s\":0.3,\"status\":\"the device did not answer in time\""
               $<TARGET_FILE:otf-bench-drivers> $<TARGET_FILE:otf-emu> --seconds 0.2)
+otf_tool_test(bench_drivers_detector 0 "\"detector_loop_1khz\":\\[\\{\"device\":\"replay:.*\"device\":\"comedi:.*\"comedi_stall_detection\":\\{\"measured\":true,\"timeout_s\":0.1,\"status\":\"the device stalled the link"
+              $<TARGET_FILE:otf-bench-drivers> $<TARGET_FILE:otf-emu> --seconds 0.2 --comedi-lib $<TARGET_FILE:fake_comedi>)
 otf_tool_test(bench_drivers_help 0 "^usage: otf-bench-drivers" $<TARGET_FILE:otf-bench-drivers> --help)
 otf_tool_test(bench_drivers_version 0 "^otf-bench-drivers \\(otforce\\) ${PROJECT_VERSION}$"
               $<TARGET_FILE:otf-bench-drivers> --version)
@@ -693,47 +811,141 @@ otf_tool_test(vision_render_bad_model 2 "--model takes bright-disc" ${VISION} re
 
 # otf-teleop, the main job, headless on the simulated rig; and otf-sim's experiments.
 set(TELEOP $<TARGET_FILE:otf-teleop>)
+set(OTF_TEST_PYTHON ${Python3_EXECUTABLE})
+# Under a sanitizer the simulated camera is too slow for the session ever to engage.
+if(OTF_SANITIZE)
+  set(OTF_SLOW_CAMERA 1)
+else()
+  set(OTF_SLOW_CAMERA 0)
+endif()
 add_test(NAME tools.teleop_session
-         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/teleop_session.sh ${TELEOP}
-                 ${CMAKE_CURRENT_BINARY_DIR}/teleop-session --duration-s 15)
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/teleop_session.sh ${TELEOP} ${OTF_TEST_PYTHON}
+                 ${CMAKE_CURRENT_BINARY_DIR}/teleop-session ${OTF_SLOW_CAMERA} --duration-s 15)
 add_test(NAME tools.teleop_visual_only
-         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/teleop_session.sh ${TELEOP}
-                 ${CMAKE_CURRENT_BINARY_DIR}/teleop-visual --duration-s 15 --condition V --seed 2)
-set_tests_properties(tools.teleop_session tools.teleop_visual_only PROPERTIES LABELS tools)
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/teleop_session.sh ${TELEOP} ${OTF_TEST_PYTHON}
+                 ${CMAKE_CURRENT_BINARY_DIR}/teleop-visual ${OTF_SLOW_CAMERA} --duration-s 15 --condition V --seed 2)
+add_test(NAME tools.teleop_sigterm
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/teleop_signal.sh ${TELEOP} ${OTF_TEST_PYTHON}
+                 ${CMAKE_CURRENT_BINARY_DIR}/teleop-sigterm TERM 143
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/teleop_steer.json)
+add_test(NAME tools.teleop_sigint
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/teleop_signal.sh ${TELEOP} ${OTF_TEST_PYTHON}
+                 ${CMAKE_CURRENT_BINARY_DIR}/teleop-sigint INT 130
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/teleop_steer.json)
+set_tests_properties(tools.teleop_session tools.teleop_visual_only tools.teleop_sigterm tools.teleop_sigint
+                     PROPERTIES LABELS tools)
+# The stage is sent commands only while the session moves it, so the emulated stage's
+# disconnect shows only in a session that engages: not in a sanitizer build (above).
+if(NOT OTF_SANITIZE)
+  add_test(NAME tools.teleop_stage_fault
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/teleop_stage_fault.sh ${TELEOP} $<TARGET_FILE:otf-emu>
+                   ${OTF_TEST_PYTHON} ${CMAKE_CURRENT_BINARY_DIR}/teleop-stage-fault)
+  set_tests_properties(tools.teleop_stage_fault PROPERTIES LABELS tools)
+endif()
 otf_tool_test(teleop_help 0 "^usage: otf-teleop" ${TELEOP} --help)
 otf_tool_test(teleop_bad_condition 2 "--condition takes V\\+H or V" ${TELEOP} --condition H)
+otf_tool_test(teleop_bad_feedback 2 "--feedback takes guidance, trap or both" ${TELEOP} --feedback force)
+otf_tool_test(teleop_negative_feedback_gain 2 "--feedback-gain takes a gain from 0" ${TELEOP} --feedback both --feedback-gain -1)
+otf_tool_test(teleop_nan_feedback_gain 2 "--feedback-gain" ${TELEOP} --feedback both --feedback-gain nan)
+# The bead's offset from a position detector: a recorded trace replayed row by row (a real
+# detector needs its Rd, and a real rig the trap's calibration); the detector options only
+# with trap feedback.
+if(NOT OTF_SANITIZE)  # there the simulated camera is too slow for the session to engage
+  otf_tool_test(teleop_trap_feedback_replay 0 "\"bead_offsets\": 301,"
+                ${TELEOP} --seed 1 --duration-s 2 --feedback trap --json --no-realtime
+                --detector replay:${CMAKE_CURRENT_SOURCE_DIR}/data/detector_trace_sim.csv?pace=rows --rd-um-per-v 0.5)
+endif()
+# The camera's region of interest around the beam, 64 x 64 px at 1000 frames/s, as the
+# detector (roi+CAMERA, the session's geometry); its frames without the bead are reported.
+# min_rate_hz 100: a loaded CI machine must not refuse the rate at open.
+if(NOT OTF_SANITIZE)
+  otf_tool_test(teleop_trap_feedback_roi 0 "\"roi_frames_undetected\": 0"
+                ${TELEOP} --seed 1 --duration-s 2 --feedback both --json --no-realtime
+                --detector roi+sim:?world=default&fps=1000&roi=218,218,64,64&min_rate_hz=100)
+endif()
+otf_tool_test(teleop_roi_takes_no_rd 2 "--rd-um-per-v goes with a detector in volts"
+              ${TELEOP} --feedback trap --rd-um-per-v 0.5
+              --detector roi+sim:?world=default&fps=1000&roi=218,218,64,64&min_rate_hz=1)
+otf_tool_test(teleop_detector_needs_rd 2 "--rd-um-per-v RX,RY\\[,RZ\\] is needed with a real detector"
+              ${TELEOP} --feedback trap --detector replay:${CMAKE_CURRENT_SOURCE_DIR}/data/detector_trace_sim.csv)
+otf_tool_test(teleop_detector_rd_per_channel 2 "--rd-um-per-v takes one value or one per detector channel \\(2\\)"
+              ${TELEOP} --feedback trap --detector replay:${CMAKE_CURRENT_SOURCE_DIR}/data/detector_trace_sim.csv
+              --rd-um-per-v 0.5,0.5,0.5,0.5)
+otf_tool_test(teleop_detector_without_feedback 2 "go with --feedback trap\\|both" ${TELEOP} --detector sim:)
+otf_tool_test(teleop_detector_missing 3 "detector trace '/nonexistent.csv'"
+              ${TELEOP} --feedback trap --detector replay:/nonexistent.csv --rd-um-per-v 0.5)
 otf_tool_test(teleop_bad_stage 3 "unknown stage scheme" ${TELEOP} --stage bogus:)
 otf_tool_test(teleop_missing_task 3 "cannot open" ${TELEOP} --task ${CMAKE_CURRENT_SOURCE_DIR}/data/nonexistent.json)
 otf_tool_test(teleop_bad_task 3 "missing \"anchor_id\"" ${TELEOP} --task ${CMAKE_CURRENT_SOURCE_DIR}/data/bad/task_no_anchor.json)
+# Outputs and inputs are checked before the session starts, and inputs are bounded.
+otf_tool_test(teleop_view_not_png 2 "--view writes a PNG" ${TELEOP} --view ${CMAKE_CURRENT_BINARY_DIR}/view.jpg)
+otf_tool_test(teleop_video_not_avi 2 "--video writes Motion JPEG" ${TELEOP} --video ${CMAKE_CURRENT_BINARY_DIR}/view.mp4)
+otf_tool_test(teleop_log_no_folder 3 "cannot write the trial log: No such file or directory"
+              ${TELEOP} --log ${CMAKE_CURRENT_BINARY_DIR}/no-such-folder/trial.csv)
+otf_tool_test(teleop_snapshots_no_folder 3 "not a writable directory"
+              ${TELEOP} --snapshots ${CMAKE_CURRENT_BINARY_DIR}/no-such-folder)
+otf_tool_test(teleop_task_endless 3 "larger than 64 KiB" ${TELEOP} --task /dev/zero)
+otf_tool_test(teleop_goal_outside_travel 3 "is 1000 um. the stage.s travel can take the sphere only to"
+              ${TELEOP} --json --task ${CMAKE_CURRENT_SOURCE_DIR}/data/bad/task_far_goal.json)
+set_tests_properties(tools.teleop_view_not_png tools.teleop_video_not_avi tools.teleop_log_no_folder
+                     tools.teleop_snapshots_no_folder tools.teleop_task_endless PROPERTIES TIMEOUT 5)
 set(SIM $<TARGET_FILE:otf-sim>)
 otf_tool_test(sim_experiment1 0 "\"conditions\":\\{\"V\":\\{\"completion_time_s\":\\{\"mean\":[0-9.e+-]+,\"sd\":[0-9.e+-]+,\"count\":3\\}.*\"V\\+H\":\\{\"completion_time_s\""
               ${SIM} experiment1 --trials 3 --json --plot ${CMAKE_CURRENT_BINARY_DIR}/experiment1.png)
 otf_tool_test(sim_experiment2 0 "\"V\\+H\":\\{\"success_rate\":\\{\"mean\":[0-9.]+"
               ${SIM} experiment2 --trials 3 --json)
+otf_tool_test(sim_experiment3 0 "\"V\\+H\\+F\":\\{\"completion_time_s\":\\{\"mean\":[0-9.e+-]+.*\"escapes\":\\{\"mean\":[0-9.e+-]+"
+              ${SIM} experiment3 --trials 1 --json)
 # Strict JSON: a measure no trial gave (one trial of Experiment II binds few spheres) is
 # null with its count and a warning, never nan.
-foreach(experiment experiment1 experiment2)
+foreach(experiment experiment1 experiment2 experiment3)
   add_test(NAME tools.sim_json_${experiment}
            COMMAND ${OTF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/sim_json.py ${SIM} ${experiment} --trials 1)
   set_tests_properties(tools.sim_json_${experiment} PROPERTIES LABELS tools)
 endforeach()
+# Experiment III's measures against the specimen as it is (tools/sim/experiments.hpp).
+add_executable(test_sim_experiments tools/test_sim_experiments.cpp)
+target_link_libraries(test_sim_experiments PRIVATE otf_sim PkgConfig::CHECK Threads::Threads m)
+target_include_directories(test_sim_experiments PRIVATE support)
+add_test(NAME tools.test_sim_experiments COMMAND test_sim_experiments)
+set_tests_properties(tools.test_sim_experiments PROPERTIES LABELS tools TIMEOUT 600)
+if(NOT OTF_SANITIZE)  # two whole trials: minutes under a sanitizer, and only the tool's sums are checked
+  add_test(NAME tools.sim_contacts
+           COMMAND ${OTF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/sim_contacts.py ${SIM}
+                   ${PROJECT_SOURCE_DIR}/tools/otf-sim/contacts.py ${CMAKE_CURRENT_BINARY_DIR}/experiment3-trace.csv)
+  set_tests_properties(tools.sim_contacts PROPERTIES LABELS tools)
+endif()
+otf_tool_test(sim_trace_not_three 2 "--trace is for experiment3" ${SIM} experiment1 --trace /dev/null)
+otf_tool_test(sim_trace_unwritable 3 "cannot write the trace" ${SIM} experiment3 --trace /nonexistent/trace.csv)
 otf_tool_test(sim_table 0 "binding: max angular deviation" ${SIM} experiment1 --trials 2)
 otf_tool_test(sim_bad_trials 2 "--trials takes a whole number" ${SIM} experiment1 --trials 0)
-otf_tool_test(sim_unknown 2 "unknown command 'experiment3'" ${SIM} experiment3)
+otf_tool_test(sim_unknown 2 "unknown command 'experiment4'" ${SIM} experiment4)
 
 # otf-calibrate run: a whole escape calibration on the simulated rig (trap model, stage,
 # camera and vision), against the simulated trap's truth: 10 pN/um, 3.3 pN. The run is the
 # same for a seed (a manual-clock world). Escapes fall on 5 um/s steps, and with 3 ramps
-# seeds 1, 2 and 4 put all three in one leg, where the escape fit has no spread to fit
-# and does not converge; seed 3 spreads them.
+# most seeds put all three in one leg, where the escape fit has no spread to fit and does
+# not converge: since the trap's exact Ornstein-Uhlenbeck step (which removed Euler's
+# excess noise) seeds 1-4, 6-9 and 11-13 do; 5, 10 and 14 spread them (seed 14: 3.08 pN,
+# 9.79 pN/um).
 otf_tool_test(calibrate_run 0 "\"escape_force_pN\": 3\\.[0-4][0-9]*.*\"stiffness_pN_per_um\": (9\\.[5-9]|10\\.[0-4])[0-9]*,"
-              ${CALIBRATE} run --radius-um 1.75 --temperature-c 20 --height-um 1.925 --ramps 3 --seed 3 --json
+              ${CALIBRATE} run --radius-um 1.75 --temperature-c 20 --height-um 1.925 --ramps 3 --seed 14 --json
               --csv ${CMAKE_CURRENT_BINARY_DIR}/run-ramps.csv)
 otf_tool_test(calibrate_run_real_rig 2 "drives the simulated rig"
               ${CALIBRATE} run --stage jena-nv40:///dev/null --radius-um 1.75 --temperature-c 20 --height-um 1.925)
 otf_tool_test(calibrate_run_bad_ramps 2 "--ramps takes a whole number"
               ${CALIBRATE} run --radius-um 1.75 --temperature-c 20 --height-um 1.925 --ramps 0)
 otf_tool_test(calibrate_run_needs_radius 2 "run needs --radius-um" ${CALIBRATE} run --temperature-c 20)
+# otf-calibrate run-active: an active calibration on the simulated rig against its trap's
+# 10 pN/um. Seed 3 over 20 s gives 9.5 +- 1.8 pN/um; 7 to 13 is about 1.7 standard
+# errors. Before the exact Ornstein-Uhlenbeck step, the exposure-averaged camera and the
+# fitted noise floor, 40 s gave 24 +- 2.
+otf_tool_test(calibrate_run_active 0 "\"stiffness_pN_per_um\": ([7-9]|1[0-2])\\.[0-9]*.*\"noise_floor_um2_per_hz\": "
+              ${CALIBRATE} run-active --radius-um 1.75 --temperature-c 20 --seconds 20 --seed 3 --json)
+otf_tool_test(calibrate_run_active_real_rig 2 "run-active drives the simulated rig"
+              ${CALIBRATE} run-active --stage jena-nv40:///dev/null --radius-um 1.75 --temperature-c 20)
+otf_tool_test(calibrate_run_active_too_fast 2 "an amplitude of at most 0\\.995 um"
+              ${CALIBRATE} run-active --radius-um 1.75 --temperature-c 20 --drive-amplitude-um 2)
 
 # Every bad input of tests/data/bad/cases.tsv gets its exit code and message, and nothing
 # on stdout.
@@ -743,3 +955,75 @@ add_test(NAME tools.bad_inputs
                  $<TARGET_FILE:otf-learn> $<TARGET_FILE:otf-calibrate> $<TARGET_FILE:otf-teleop>
                  $<TARGET_FILE:otf-vision> $<TARGET_FILE:otf-stage>)
 set_tests_properties(tools.bad_inputs PROPERTIES LABELS tools TIMEOUT 300)
+
+# --- ThreadSanitizer: the threaded tests -------------------------------------------------
+# Label threads: every test whose code runs on more than one thread. threads.test_threads
+# makes the calls otforce documents as thread-safe at once, from the threads of a rig (stage
+# stream, OpenHaptics servo, Haply link, opencv camera worker, scene readers and writer,
+# messages, the teleoperation loop); the others are the stage stream's and the devices'
+# own tests (the detector's I/O thread among them), thread-local and per-handle errors, the session with its haptic, camera and
+# control threads at once, the drivers benchmark's stream against
+# otf-emu and a whole otf-teleop session. The tsan preset builds the target `threads` and
+# runs them with tests/tsan.supp; `ctest -L threads` runs them in any build.
+add_custom_target(threads)
+function(otf_threads_tests)
+  cmake_parse_arguments(PARSE_ARGV 0 arg "" "" "TESTS;TARGETS")
+  set_property(TEST ${arg_TESTS} APPEND PROPERTY LABELS threads)
+  add_dependencies(threads ${arg_TARGETS})
+endfunction()
+otf_driver_test(test_threads threads/test_threads.c threads)
+target_compile_definitions(test_threads PRIVATE FAKE_HD_PATH="$<TARGET_FILE:fake_hd>")
+target_link_libraries(test_threads PRIVATE ${CMAKE_DL_LIBS})
+add_dependencies(test_threads fake_hd)
+add_dependencies(threads test_threads)
+otf_threads_tests(
+  TESTS drivers.test_stage_sim drivers.test_haptic drivers.test_camera unit.test_errors
+        unit.test_session unit.test_session_threads tools.bench_drivers tools.teleop_session
+  TARGETS test_stage_sim test_haptic test_camera test_errors test_session test_session_threads
+          otf-bench-drivers otf-teleop)
+# The detector's I/O thread against the stand-in libcomedi, and its 1 kHz benchmark.
+otf_threads_tests(TESTS drivers.test_detector tools.bench_drivers_detector
+                  TARGETS test_detector fake_comedi)
+
+# The suppressions hide only third-party reports: each mode of tsan_racy first triggers
+# them, then commits a race or a lock-order inversion of ours, which must still fail. The
+# first test shows that the suppression is still needed (a stale one fails it); the serial
+# mode, that OpenCV's loops stay on the calling thread (tests/threads/opencv_serial.cpp).
+if(OTF_TSAN)
+  add_executable(tsan_racy threads/tsan_racy.cpp)
+  target_include_directories(tsan_racy SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
+  target_link_libraries(tsan_racy PRIVATE otforce::otforce Threads::Threads
+                        ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_CORE})
+  add_dependencies(threads tsan_racy)
+  set(OTF_TSAN_EXPECT ${CMAKE_COMMAND} -E env
+      "TSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp:print_suppressions=1"
+      sh ${CMAKE_CURRENT_SOURCE_DIR}/threads/tsan_expect.sh)
+  set(OTF_TSAN_MATCHED "^ *[0-9]+ deadlock:CPLCreateOrAcquireMutexEx$")
+  add_test(NAME threads.tsan_gdal_inversion_unsuppressed
+           COMMAND ${CMAKE_COMMAND} -E env "TSAN_OPTIONS=second_deadlock_stack=1"
+                   sh ${CMAKE_CURRENT_SOURCE_DIR}/threads/tsan_expect.sh 66
+                   "WARNING: ThreadSanitizer: lock-order-inversion" "CPLCreateOrAcquireMutexEx"
+                   -- $<TARGET_FILE:tsan_racy> codecs)
+  add_test(NAME threads.tsan_gdal_inversion_suppressed
+           COMMAND ${OTF_TSAN_EXPECT} 0 "${OTF_TSAN_MATCHED}" "!WARNING: ThreadSanitizer"
+                   -- $<TARGET_FILE:tsan_racy> codecs)
+  add_test(NAME threads.tsan_reports_a_race_in_libotforce
+           COMMAND ${OTF_TSAN_EXPECT} 66 "WARNING: ThreadSanitizer: data race"
+                   "#[0-9]+ otf_governor_step " "${OTF_TSAN_MATCHED}"
+                   -- $<TARGET_FILE:tsan_racy> handle)
+  add_test(NAME threads.tsan_reports_a_race_under_parallel_for
+           COMMAND ${OTF_TSAN_EXPECT} 66 "WARNING: ThreadSanitizer: data race"
+                   "add_to_the_shared_count" "${OTF_TSAN_MATCHED}"
+                   -- $<TARGET_FILE:tsan_racy> parallel)
+  add_test(NAME threads.tsan_opencv_runs_on_the_caller
+           COMMAND ${OTF_TSAN_EXPECT} 0 "!WARNING: ThreadSanitizer" -- $<TARGET_FILE:tsan_racy> serial)
+  add_test(NAME threads.tsan_reports_our_lock_order_inversion
+           COMMAND ${OTF_TSAN_EXPECT} 66 "WARNING: ThreadSanitizer: lock-order-inversion"
+                   "take_second_then_first" "${OTF_TSAN_MATCHED}"
+                   -- $<TARGET_FILE:tsan_racy> locks)
+  set_tests_properties(threads.tsan_gdal_inversion_unsuppressed threads.tsan_gdal_inversion_suppressed
+                       threads.tsan_reports_a_race_in_libotforce
+                       threads.tsan_reports_a_race_under_parallel_for
+                       threads.tsan_opencv_runs_on_the_caller
+                       threads.tsan_reports_our_lock_order_inversion PROPERTIES LABELS threads)
+endif()

@@ -40,7 +40,8 @@ set_target_properties(otf_cli PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(otf_readers STATIC cli/table.cpp cli/text_table.cpp)
 set_target_properties(otf_readers PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(otf_readers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(otf_readers PUBLIC otf_cli PRIVATE ${CMAKE_DL_LIBS})
+find_package(Threads REQUIRED)
+target_link_libraries(otf_readers PUBLIC otf_cli PRIVATE ${CMAKE_DL_LIBS} Threads::Threads)
 find_package(HDF5 REQUIRED COMPONENTS C)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
@@ -90,7 +91,8 @@ add_executable(otf-emu otf-emu/main.cpp otf-emu/jena_nv40.cpp otf-emu/pi_gcs.cpp
 target_link_libraries(otf-emu PRIVATE otf_cli otf_termios_speed)
 otf_install_tools(otf-emu)
 
-# The device tools: the shared command-line shape, then otf-stage and otf-haptic.
+# The device tools: the shared command-line shape, then otf-stage, otf-haptic and
+# otf-detector.
 add_library(otf_device_cli STATIC cli/device_cli.cpp)
 target_link_libraries(otf_device_cli PUBLIC otf_cli otforce::otforce_drivers)
 # What otf-stage and otf-haptic share beyond that: the serial port list (libserialport's
@@ -104,11 +106,13 @@ add_executable(otf-stage otf-stage/main.cpp)
 target_link_libraries(otf-stage PRIVATE otf_device_cli otf_device_tools)
 add_executable(otf-haptic otf-haptic/main.cpp)
 target_link_libraries(otf-haptic PRIVATE otf_device_cli otf_device_tools)
-otf_install_tools(otf-stage otf-haptic)
+add_executable(otf-detector otf-detector/main.cpp)
+target_link_libraries(otf-detector PRIVATE otf_device_cli otf_device_tools)
+otf_install_tools(otf-stage otf-haptic otf-detector)
 
 # The drivers' throughput benchmark: JSON with the byte-time limit as its same-run baseline.
 add_executable(otf-bench-drivers otf-bench-drivers/main.cpp)
-target_link_libraries(otf-bench-drivers PRIVATE otforce::otforce_drivers otf_cli nlohmann_json::nlohmann_json)
+target_link_libraries(otf-bench-drivers PRIVATE otforce::otforce_drivers otf_cli nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 add_dependencies(otf-bench-drivers otf-emu)
 
 # otf-vision reads and writes images with OpenCV's imgcodecs (and videos with videoio),
@@ -130,9 +134,10 @@ find_package(Threads REQUIRED)
 add_library(otf_teleop_task STATIC otf-teleop/task.cpp)
 target_include_directories(otf_teleop_task PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(otf_teleop_task PUBLIC otf_cli Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
-add_executable(otf-teleop otf-teleop/main.cpp otf-teleop/view.cpp)
+add_executable(otf-teleop otf-teleop/main.cpp otf-teleop/view.cpp otf-teleop/rig.cpp
+  otf-teleop/trial_log.cpp otf-teleop/report.cpp otf-teleop/haptic_loop.cpp)
 target_include_directories(otf-teleop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(otf-teleop SYSTEM PRIVATE ${OTF_OPENCV_INCLUDE})
-target_link_libraries(otf-teleop PRIVATE otf_cli otf_device_cli otf_teleop_task otf_sim otforce::otforce_drivers nlohmann_json::nlohmann_json Threads::Threads
+target_link_libraries(otf-teleop PRIVATE otf_cli otf_device_cli otf_teleop_task otforce::otforce_drivers nlohmann_json::nlohmann_json Threads::Threads
   ${OTF_OPENCV_HIGHGUI} ${OTF_OPENCV_VIDEOIO} ${OTF_OPENCV_IMGCODECS} ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_CORE})
 otf_install_tools(otf-teleop)

@@ -15,30 +15,15 @@
 #include <string.h>
 #include <time.h>
 
+#include "otf_bench.h"
 #include "otforce/drivers.h"
 #include "otforce/otforce.h"
-
-static double now_s(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 static void check(int status, const char *what) {
     if (status != OTF_OK) {
         fprintf(stderr, "bench_sim_rig: %s: %s\n", what, otf_last_error());
         exit(1);
     }
-}
-
-static int by_value(const void *a, const void *b) {
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double quantile(double *v, int n, double q) {
-    qsort(v, (size_t)n, sizeof *v, by_value);
-    return v[(int)(q * (n - 1) + 0.5)];
 }
 
 /* The median and 90th percentile of n grabs of a camera on a manual world. */
@@ -56,12 +41,12 @@ static void render_times(const char *roi, int n, double *median, double *p90) {
     snprintf(uri, sizeof uri, "sim:?world=bench-render%s", roi);
     check(otf_camera_open(&camera, uri, NULL), uri);
     for (k = 0; k < n; ++k) {
-        const double start = now_s();
+        const double start = otf_test_now_s();
         check(otf_camera_grab_frame(pixels, sizeof pixels, OTF_PIXEL_GRAY16, NULL, camera), "grab");
-        t[k] = 1e3 * (now_s() - start);
+        t[k] = 1e3 * (otf_test_now_s() - start);
     }
-    *median = quantile(t, n, 0.5);
-    *p90 = quantile(t, n, 0.9);
+    *median = otf_bench_quantile(t, n, 0.5);
+    *p90 = otf_bench_quantile(t, n, 0.9);
     free(t);
     otf_camera_free(camera);
     otf_sim_world_free(world);
@@ -138,7 +123,7 @@ int main(int argc, char **argv) {
 
     check(otf_camera_open(&camera, "sim:?world=bench-realtime&fps=30", NULL), "camera");
     info.struct_size = sizeof info;
-    for (started = now_s(); now_s() - started < seconds; ++frames)
+    for (started = otf_test_now_s(); otf_test_now_s() - started < seconds; ++frames)
         check(otf_camera_grab_frame(pixels, sizeof pixels, OTF_PIXEL_GRAY16, &info, camera), "grab");
 
     /* The stage stream on the real clock: slew at 42 um/s across 60 um. */
@@ -150,11 +135,11 @@ int main(int argc, char **argv) {
     }
     check(otf_stage_stream_start(stage), "stream");
     {
-        const double t0 = now_s();
+        const double t0 = otf_test_now_s();
         double end = t0 + (seconds < 1.4 ? seconds : 1.4);
         check(otf_stage_stream_target(stage, to), "target");
         s.struct_size = sizeof s;
-        while (now_s() < end) {
+        while (otf_test_now_s() < end) {
             struct timespec nap = {0, 1000000};
             nanosleep(&nap, NULL);
             check(otf_stage_stream_status_get(&s, stage), "status");

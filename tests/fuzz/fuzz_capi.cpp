@@ -1,7 +1,7 @@
 // libFuzzer target: random sequences of C API calls with random arguments, on valid, NULL
-// and freed-then-recreated handles. Besides crashes and sanitizer reports, it checks the
-// safety invariants on every call: forces finite and within the cap, stage commands within
-// the travel and the speed limit.
+// and freed-then-recreated handles, the rig session's included. Besides crashes and
+// sanitizer reports, it checks the safety invariants on every call: forces finite and
+// within the cap, stage commands within the travel and the speed limit.
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -52,11 +52,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     otf_frames* frames = nullptr;
     otf_guidance* guidance = nullptr;
     otf_governor* governor = nullptr;
-    double last_stage[3] = {0, 0, 0};
+    otf_session* session = nullptr;
+    double last_stage[3] = {0, 0, 0}, session_stage[3] = {0, 0, 0}, session_t = 0;
     for (int step = 0; step < 256 && in.more(); ++step) {
         double a[3], b[3], out[3 * 8];
         otf_guidance_options gopts;
-        switch (in.byte() % 16) {
+        switch (in.byte() % 20) {
             case 0:
                 otf_scene_free(scene);
                 scene = nullptr;
@@ -164,7 +165,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                         const double dx = out[0] - last_stage[0], dy = out[1] - last_stage[1],
                                      dz = out[2] - last_stage[2];
                         for (int i = 0; i < 3; ++i) require(out[i] >= 0 && out[i] <= 80, "inside the travel");
-                        require(std::sqrt(dx * dx + dy * dy + dz * dz) <= 42.4 * std::fmin(dt, 0.01) * (1 + 1e-9) + 1e-12,
+                        require(std::sqrt(dx * dx + dy * dy + dz * dz) <= 33.92 * std::fmin(dt, 0.01) * (1 + 1e-9) + 1e-12,
                                 "no faster than v_max");
                         std::memcpy(last_stage, out, sizeof last_stage);
                     }
@@ -191,6 +192,91 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                     otf_plan_path(path, 64, &result, guidance, a, &popts);
                 }
                 break;
+            case 15: {  // a session with a fuzzed geometry
+                otf_session_free(session);
+                session = nullptr;
+                otf_session_options so;
+                otf_session_options_init(&so, sizeof so);
+                in.point(so.beam_camera_um);
+                if (in.byte() & 1) so.pixel_size_um = in.number();
+                if (in.byte() & 1) so.max_speed_um_s = in.number();
+                in.point(a);
+                if (otf_session_new(&session, a, in.byte() & 1 ? &so : nullptr) == OTF_OK)
+                    std::memcpy(session_stage, a, sizeof session_stage);
+                break;
+            }
+            case 16: {  // detections, a task, an engage, a finish
+                otf_sphere spheres[4];
+                std::memset(spheres, 0, sizeof spheres);
+                const std::size_t n = in.byte() % 5;
+                for (std::size_t k = 0; k < n; ++k) {
+                    spheres[k].struct_size = sizeof spheres[k];
+                    spheres[k].x_px = in.number();
+                    spheres[k].y_px = in.number();
+                    spheres[k].radius_px = in.number();
+                    spheres[k].kind = in.small_int();
+                }
+                std::size_t known = 0;
+                in.point(a);
+                otf_session_detections(&known, session, spheres, n, sizeof spheres[0], in.small_int() + 100,
+                                       in.small_int() + 100, in.number(), in.byte() & 1 ? a : nullptr);
+                switch (in.byte() % 4) {
+                    case 0: otf_session_set_goal(session, in.small_int(), a); break;
+                    case 1: otf_session_set_binding(session, in.small_int(), in.small_int(), a, in.byte() % 4, in.byte() % 3); break;
+                    case 2: otf_session_engage(session); break;
+                    default: otf_session_finish(session, in.small_int()); break;
+                }
+                break;
+            }
+            case 17:
+            case 18: {  // a tick: the force within the cap, the stage in its travel and speed
+                otf_session_input si;
+                otf_session_output so;
+                std::memset(&si, 0, sizeof si);
+                si.struct_size = sizeof si;
+                si.buttons = in.byte() & 3;
+                session_t += in.byte() & 1 ? 0.001 : in.number();
+                si.time_s = in.byte() & 7 ? session_t : in.number();
+                in.point(si.stylus_mm);
+                in.point(si.stylus_velocity_mm_s);
+                si.haptic_age_s = in.byte() & 3 ? 0 : in.number();
+                si.stage_age_s = in.byte() & 3 ? 0 : in.number();
+                si.stage_measured = in.byte() & 1;
+                in.point(si.stage_measured_um);
+                si.stage_measured_age_s = in.number();
+                si.stage_status = in.byte() & 7 ? OTF_OK : -in.small_int();
+                so.struct_size = sizeof so;
+                otf_session_tick(&so, session, &si);
+                if (session == nullptr) break;
+                const double f = std::sqrt(so.force_N[0] * so.force_N[0] + so.force_N[1] * so.force_N[1] +
+                                           so.force_N[2] * so.force_N[2]);
+                require(std::isfinite(f) && f <= 2.0 * (1 + 1e-12), "session: |F| finite and <= 2 N");
+                const double dx = so.stage_target_um[0] - session_stage[0], dy = so.stage_target_um[1] - session_stage[1],
+                             dz = so.stage_target_um[2] - session_stage[2];
+                for (int i = 0; i < 3; ++i)
+                    require(so.stage_target_um[i] >= 0 && so.stage_target_um[i] <= 80, "session: inside the travel");
+                otf_session_options used;
+                used.struct_size = sizeof used;
+                const double v_max = otf_session_get_options(&used, session) == OTF_OK ? used.max_speed_um_s : 33.92;
+                require(std::sqrt(dx * dx + dy * dy + dz * dz) <= v_max * 0.01 * (1 + 1e-9) + 1e-12,
+                        "session: no faster than v_max");
+                std::memcpy(session_stage, so.stage_target_um, sizeof session_stage);
+                break;
+            }
+            case 19: {  // what the control thread reads
+                otf_session_event events[4];
+                otf_session_summary summary;
+                std::int32_t ids[8];
+                std::size_t n = 0;
+                char message[64];
+                summary.struct_size = sizeof summary;
+                otf_session_events(events, in.byte() % 5, &n, session, sizeof events[0]);
+                otf_session_get_summary(&summary, session);
+                otf_session_spheres(ids, nullptr, out, nullptr, nullptr, in.byte() % 9, &n, session);
+                otf_session_outcome_copy(message, in.byte() % sizeof message, session);
+                otf_session_stage_at(out, session, in.number());
+                break;
+            }
             default: {
                 char message[64];
                 otf_strerror(in.small_int());
@@ -201,6 +287,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             }
         }
     }
+    otf_session_free(session);
     otf_guidance_free(guidance);
     otf_governor_free(governor);
     otf_frames_free(frames);

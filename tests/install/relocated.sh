@@ -37,6 +37,7 @@ real_command() {
     otf-sim) set -- experiment2 --trials 1 --json; expect='"success_rate":\{"mean"' ;;
     otf-stage) set -- sim: move 10 20 30 --json; expect='"sent_z_um":30' ;;
     otf-haptic) set -- sim: info --json; expect='"max_force_N":[0-9]' ;;
+    otf-detector) set -- "sim:?noise_V=0" read --seconds 0.05 --json; expect='"samples":[1-9]' ;;
     otf-vision) set -- render "$source_dir/tests/tools/data/scene.json" -o "$scratch/frame.png"
                 expect='' ;;
     otf-teleop) set -- --duration-s 2 --no-realtime --json; expect='"ticks": [1-9]' ;;

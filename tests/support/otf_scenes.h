@@ -20,6 +20,23 @@ static inline otf_scene *otf_test_scene_with_trapped(double radius_um) {
     return scene;
 }
 
+/* The trial scene of the metrics tests: anchor 2 at (0, 0, 2), obstacle 3 at (-20, 0, 2),
+ * trapped sphere 1 at (-30, 10, 2), all r = 2; pattern angle 0, so the goal is (4, 0, 2). */
+static inline otf_scene *otf_test_metrics_scene(void) {
+    otf_scene *scene = NULL;
+    const double trapped[3] = {-30, 10, 2}, anchor[3] = {0, 0, 2}, obstacle[3] = {-20, 0, 2};
+    const double angle = 0;
+    OTF_ASSERT_OK(otf_scene_new(&scene, NULL));
+    OTF_ASSERT_OK(otf_scene_add_sphere(scene, 1, OTF_ROLE_MOBILE, trapped, 2.0));
+    OTF_ASSERT_OK(otf_scene_add_sphere(scene, 2, OTF_ROLE_ANCHOR, anchor, 2.0));
+    OTF_ASSERT_OK(otf_scene_add_sphere(scene, 3, OTF_ROLE_OBSTACLE, obstacle, 2.0));
+    OTF_ASSERT_OK(otf_scene_set_trapped(scene, 1));
+    OTF_ASSERT_OK(otf_scene_set_pattern(scene, 2, &angle, 1));
+    OTF_ASSERT_OK(otf_scene_select_site(scene, 0));
+    OTF_ASSERT_OK(otf_scene_commit(scene));
+    return scene;
+}
+
 static inline otf_guidance *otf_test_guidance(const otf_scene *scene, const otf_guidance_options *opts) {
     otf_frames *frames = NULL;
     otf_guidance *guidance = NULL;

@@ -30,7 +30,7 @@ START_TEST(never_too_fast_never_outside) {
         }
         if (k % 1000 == 0) dt = otf_test_uniform(&rng, 0.01, 10); /* a late tick */
         OTF_REQUIRE(otf_governor_step(after, &flags, gov, target, dt) == OTF_OK, "%s", otf_last_error());
-        OTF_REQUIRE(distance3(after, before) <= 42.4 * fmin(dt, 0.01) * (1 + 1e-12) + 1e-12,
+        OTF_REQUIRE(distance3(after, before) <= 33.92 * fmin(dt, 0.01) * (1 + 1e-12) + 1e-12,
                     "moved %g um in %g s", distance3(after, before), dt);
         for (i = 0; i < 3; ++i) OTF_REQUIRE(after[i] >= 0 && after[i] <= 80, "left the travel: %g", after[i]);
         OTF_REQUIRE(((flags & OTF_GOVERNOR_TRAVEL_CLAMPED) != 0) == outside, "travel flag wrong at step %ld", k);
@@ -50,11 +50,11 @@ START_TEST(reaches_a_near_target_exactly) {
     OTF_ASSERT_OK(otf_governor_step(at, &flags, gov, target, 0.001));
     ck_assert_double_eq(at[0], 10.01);
     ck_assert_uint_eq(flags, 0);
-    /* 42.4 um/s for 1 ms: 42.4 nm toward a far target */
+    /* the default 33.92 um/s (80 % of the paper's 42.4) for 1 ms: 33.92 nm toward a far target */
     {
         const double far[3] = {70, 10, 10};
         OTF_ASSERT_OK(otf_governor_step(at, &flags, gov, far, 0.001));
-        ck_assert_double_eq_tol(at[0], 10.01 + 0.0424, 1e-12);
+        ck_assert_double_eq_tol(at[0], 10.01 + 0.03392, 1e-12);
         ck_assert_uint_eq(flags, OTF_GOVERNOR_SPEED_LIMITED);
     }
     otf_governor_free(gov);

@@ -6,23 +6,6 @@
 
 #define DEG (3.14159265358979323846 / 180.0)
 
-/* Anchor 2 at (0, 0, 2), r = 2; obstacle 3 at (-20, 0, 2), r = 2; trapped sphere r = 2;
- * pattern angle 0, so the goal is (4, 0, 2). */
-static otf_scene *trial_scene(void) {
-    otf_scene *scene = NULL;
-    const double trapped[3] = {-30, 10, 2}, anchor[3] = {0, 0, 2}, obstacle[3] = {-20, 0, 2};
-    const double angle = 0;
-    OTF_ASSERT_OK(otf_scene_new(&scene, NULL));
-    OTF_ASSERT_OK(otf_scene_add_sphere(scene, 1, OTF_ROLE_MOBILE, trapped, 2.0));
-    OTF_ASSERT_OK(otf_scene_add_sphere(scene, 2, OTF_ROLE_ANCHOR, anchor, 2.0));
-    OTF_ASSERT_OK(otf_scene_add_sphere(scene, 3, OTF_ROLE_OBSTACLE, obstacle, 2.0));
-    OTF_ASSERT_OK(otf_scene_set_trapped(scene, 1));
-    OTF_ASSERT_OK(otf_scene_set_pattern(scene, 2, &angle, 1));
-    OTF_ASSERT_OK(otf_scene_select_site(scene, 0));
-    OTF_ASSERT_OK(otf_scene_commit(scene));
-    return scene;
-}
-
 static otf_trial_metrics measure(const otf_scene *scene, const double *t, const double *xyz, size_t n) {
     otf_trial_metrics m;
     memset(&m, 0, sizeof m);
@@ -32,7 +15,7 @@ static otf_trial_metrics measure(const otf_scene *scene, const double *t, const 
 }
 
 START_TEST(experiment_one_measures) {
-    otf_scene *scene = trial_scene();
+    otf_scene *scene = otf_test_metrics_scene();
     const double t[7] = {0, 0.1, 0.2, 0.4, 0.5, 0.6, 0.8};
     const double xyz[21] = {
         -30, 10, 2,                          /* free */
@@ -60,7 +43,7 @@ END_TEST
 /* Experiment II: a sphere bound 1 um above the anchor's centre plane, on the line in x-y:
  * in-plane deviation 0, elevation 1 um; one that never arrived is not bound. */
 START_TEST(experiment_two_measures) {
-    otf_scene *scene = trial_scene();
+    otf_scene *scene = otf_test_metrics_scene();
     const double t[2] = {0, 1};
     const double raised[6] = {10, 0, 2, sqrt(15.0), 0, 3};
     const double lost[6] = {10, 0, 2, 30, -8, 2};
@@ -76,7 +59,7 @@ START_TEST(experiment_two_measures) {
 END_TEST
 
 START_TEST(bad_trials_are_refused) {
-    otf_scene *scene = trial_scene();
+    otf_scene *scene = otf_test_metrics_scene();
     otf_scene *no_site = otf_test_scene_with_trapped(2.0);
     otf_trial_metrics m;
     const double t[3] = {0, 0.1, 0.1}, xyz[9] = {0, 9, 0, 1, 9, 0, 2, 9, 0};

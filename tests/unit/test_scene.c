@@ -440,7 +440,11 @@ int main(void) {
     Suite *suite = suite_create("scene");
     TCase *tc = tcase_create("scene");
     TCase *bad = tcase_create("bad input");
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+    tcase_set_timeout(tc, 300); /* 100 times slower there, more on a loaded machine */
+#else
     tcase_set_timeout(tc, 60);
+#endif
     tcase_add_test(tc, edits_take_effect_at_commit);
     tcase_add_test(tc, haptic_reader_beside_camera_writer);
     tcase_add_test(tc, grid_gives_the_unindexed_field);

@@ -5,7 +5,11 @@
 //   - a 1 kHz loop sending stage targets: the stream thread against calling the stage directly;
 //   - a 1 kHz loop on the Haply 2DIY: the same loop on the sim: stylus (no link at all), and
 //     how fast the samples follow; and how long a stalled board takes to be found, against
-//     the timeout.
+//     the timeout;
+//   - a 1 kHz loop reading the position detector: replay: (a table look-up; the floor),
+//     sim: (the world stepped to each read) and comedi: through a libcomedi given with
+//     --comedi-lib (the I/O thread's hand-over), with the age of each sample.
+#include <dlfcn.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/stat.h>
@@ -35,16 +39,20 @@ using Clock = std::chrono::steady_clock;
 using Json = nlohmann::ordered_json;
 
 const char* const usage_text =
-    "usage: otf-bench-drivers OTF_EMU [--seconds S]\n"
+    "usage: otf-bench-drivers OTF_EMU [--seconds S] [--comedi-lib LIBCOMEDI]\n"
     "\n"
     "Measures the serial drivers against the emulator OTF_EMU (the otf-emu binary) and prints\n"
     "one JSON object: the stage's command rate at 19200 and 115200 baud against the link's\n"
     "byte-time limit; a 1 kHz loop sending stage targets, directly and through the stream\n"
     "thread; a 1 kHz loop on the Haply 2DIY, against the same loop on the sim: stylus; and\n"
-    "the time a stalled Haply board takes to be found, against the timeout.\n"
+    "the time a stalled Haply board takes to be found, against the timeout; a 1 kHz loop\n"
+    "reading the position detector (replay:, sim:, and comedi: through LIBCOMEDI: the tests'\n"
+    "stand-in, tests/fake-comedi/libcomedi.so, answers as a comedi_test card), with the read\n"
+    "call's latency and the age of the samples.\n"
     "\n"
     "options:\n"
-    "  --seconds S   how long each figure runs (0.05 to 600; default 1)\n"
+    "  --seconds S          how long each figure runs (0.05 to 600; default 1)\n"
+    "  --comedi-lib PATH    the libcomedi for the comedi: figure (none: not measured)\n"
     "  --help, --version\n"
     "\n"
     "exit codes: 0 ok, 1 failure, 2 usage error\n";
@@ -188,37 +196,58 @@ Json stage_loop_1khz(const std::string& uri, bool stream, double seconds) {
 // A 1 kHz loop that alternates the force each tick and reads the stylus: on an absolute
 // 1 ms schedule, so a late tick delays the next ones but none is skipped. A sample that
 // differs from the tick before is a new exchange's.
-Json haptic_loop_1khz(const std::string& uri, const std::string& label, double seconds) {
-    HapticPtr haptic = open_haptic(uri, 0.5);
+// Calls tick() on an absolute 1 ms schedule for `seconds`, so a late tick delays the next
+// ones but none is skipped: the loop's rate, its late ticks and the call's latency (keys
+// <call>_median_us, ...). after() runs outside the timed call.
+template <class Tick, class After>
+Json loop_1khz(double seconds, const std::string& call, Tick&& tick, After&& after) {
     std::vector<double> call_us;
-    call_us.reserve(static_cast<std::size_t>(seconds * 1000) + 16);
-    long ticks = 0, new_samples = 0, late = 0;
-    double last_x = NAN;
+    call_us.reserve(static_cast<std::size_t>(seconds * 1000) + 16);  // no reallocation in the loop
+    long ticks = 0, late = 0;
     const auto t0 = Clock::now();
     auto next = t0;
     while (since_s(t0) < seconds) {
-        double p[3], v[3];
-        const double force[3] = {ticks % 2 ? 0.5 : -0.5, 0, 0};
-        int32_t buttons;
         const auto c0 = Clock::now();
-        check(otf_haptic_set_force(nullptr, 0, haptic.get(), force));
-        check(otf_haptic_read(p, v, 1, &buttons, haptic.get()));
+        tick(ticks);
         call_us.push_back(1e6 * since_s(c0));
-        new_samples += p[0] != last_x;
-        last_x = p[0];
+        after(ticks);
         ++ticks;
         next += std::chrono::milliseconds(1);
         if (Clock::now() > next + std::chrono::milliseconds(1)) ++late;
         std::this_thread::sleep_until(next);
     }
     const double elapsed = since_s(t0);
-    return {{"device", label},
-            {"loop_rate_hz", ticks / elapsed},
+    return {{"loop_rate_hz", ticks / elapsed},
             {"late_ticks", late},
-            {"call_median_us", percentile(call_us, 0.5)},
-            {"call_p99_us", percentile(call_us, 0.99)},
-            {"call_max_us", percentile(call_us, 1.0)},
-            {"new_samples_per_s", new_samples / elapsed}};
+            {call + "_median_us", percentile(call_us, 0.5)},
+            {call + "_p99_us", percentile(call_us, 0.99)},
+            {call + "_max_us", percentile(call_us, 1.0)},
+            {"elapsed_s", elapsed}};
+}
+
+// A 1 kHz loop that alternates the force each tick and reads the stylus. A sample that
+// differs from the tick before is a new exchange's.
+Json haptic_loop_1khz(const std::string& uri, const std::string& label, double seconds) {
+    HapticPtr haptic = open_haptic(uri, 0.5);
+    long new_samples = 0;
+    double last_x = NAN, p[3], v[3];
+    Json out = {{"device", label}};
+    const Json loop = loop_1khz(
+        seconds, "call",
+        [&](long tick) {
+            const double force[3] = {tick % 2 ? 0.5 : -0.5, 0, 0};
+            int32_t buttons;
+            check(otf_haptic_set_force(nullptr, 0, haptic.get(), force));
+            check(otf_haptic_read(p, v, 1, &buttons, haptic.get()));
+        },
+        [&](long) {
+            new_samples += p[0] != last_x;
+            last_x = p[0];
+        });
+    for (const auto& [key, value] : loop.items())
+        if (key != "elapsed_s") out[key] = value;
+    out["new_samples_per_s"] = new_samples / loop["elapsed_s"].get<double>();
+    return out;
 }
 
 // The board stops answering after the open's four frames: the time until the handle
@@ -242,6 +271,100 @@ Json haply_stall(const std::string& emu) {
             {"timeouts", found_s / timeout_s}};
 }
 
+using DetectorPtr = std::unique_ptr<otf_detector, decltype(&otf_detector_free)>;
+
+DetectorPtr open_detector(const std::string& uri, double timeout_s) {
+    otf_detector_options options;
+    check(otf_detector_options_init(&options, sizeof options));
+    options.timeout_s = timeout_s;
+    otf_detector* raw = nullptr;
+    check(otf_detector_open(&raw, uri.c_str(), &options));
+    return DetectorPtr(raw, otf_detector_free);
+}
+
+// A 1 kHz loop that reads the detector each tick: the read call's latency, and the age of
+// the sample it got (the read's time minus the sample's).
+Json detector_loop_1khz(const std::string& uri, const std::string& label, double seconds) {
+    DetectorPtr detector = open_detector(uri, 0.5);
+    std::vector<double> age_us;
+    age_us.reserve(static_cast<std::size_t>(seconds * 1000) + 16);
+    otf_detector_sample s{};
+    double volts[OTF_DETECTOR_MAX_CHANNELS];
+    uint64_t first_index = 0;
+    Json out = {{"device", label}};
+    const Json loop = loop_1khz(
+        seconds, "read",
+        [&](long) {
+            s.struct_size = sizeof s;
+            check(otf_detector_read(volts, OTF_DETECTOR_MAX_CHANNELS, &s, detector.get()));
+        },
+        [&](long tick) {
+            timespec now;
+            clock_gettime(CLOCK_MONOTONIC, &now);
+            age_us.push_back(1e6 * (static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec) - s.time_s));
+            if (tick == 0) first_index = s.index;
+        });
+    for (const auto& [key, value] : loop.items())
+        if (key != "elapsed_s") out[key] = value;
+    out["sample_age_median_us"] = percentile(age_us, 0.5);
+    out["sample_age_p99_us"] = percentile(age_us, 0.99);
+    out["source_samples_per_s"] = static_cast<double>(s.index - first_index) / loop["elapsed_s"].get<double>();
+    return out;
+}
+
+// The stand-in's driver hangs in a conversion: the time until a read reports the stall.
+Json comedi_stall(const std::string& library) {
+    const double timeout_s = 0.1;
+    void* fake = dlopen(library.c_str(), RTLD_NOW);
+    void (*hang_after)(long, unsigned) = nullptr;
+    if (fake != nullptr) *reinterpret_cast<void**>(&hang_after) = dlsym(fake, "fake_comedi_hang_after");
+    if (hang_after == nullptr) {
+        if (fake != nullptr) dlclose(fake);
+        return {{"measured", false}, {"why", "the library is not the tests' stand-in (no fake_comedi_hang_after)"}};
+    }
+    DetectorPtr detector = open_detector("comedi:///dev/comedi0?channels=0,1&lib=" + library, timeout_s);
+    hang_after(10, 400);
+    const auto t0 = Clock::now();
+    double volts[2];
+    int status = OTF_OK;
+    while (status == OTF_OK && since_s(t0) < 20 * timeout_s) {
+        status = otf_detector_read(volts, 2, nullptr, detector.get());
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    const double found_s = since_s(t0);
+    hang_after(-1, 0);
+    detector.reset();
+    dlclose(fake);
+    return {{"measured", true}, {"timeout_s", timeout_s}, {"status", otf_strerror(status)}, {"found_after_s", found_s}};
+}
+
+Json detector_loops(const std::string& comedi_lib, double seconds) {
+    Json loops = Json::array();
+    const std::string trace = "/tmp/otf-bench-detector-" + std::to_string(getpid()) + ".csv";
+    {
+        std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(trace.c_str(), "w"), std::fclose);
+        if (!f) throw std::runtime_error("cannot write " + trace);
+        std::fputs("t_s,x_V,y_V\n", f.get());
+        for (long i = 0; i <= static_cast<long>(seconds * 2000) + 2000; ++i)
+            std::fprintf(f.get(), "%.6f,%.6f,%.6f\n", i * 0.0005, std::sin(i * 0.01), std::cos(i * 0.01));
+    }
+    loops.push_back(detector_loop_1khz("replay:" + trace, "replay: 2 kHz trace (a table look-up; floor)", seconds));
+    std::remove(trace.c_str());
+    {
+        otf_sim_world* world = nullptr;
+        check(otf_sim_world_new(&world, ("bench-detector-" + std::to_string(getpid())).c_str(), nullptr, nullptr));
+        int32_t id = 0;
+        check(otf_sim_world_trap(&id, world));
+        loops.push_back(detector_loop_1khz("sim:?world=bench-detector-" + std::to_string(getpid()),
+                                           "sim: the trapped bead, world stepped to each read", seconds));
+        otf_sim_world_free(world);
+    }
+    if (!comedi_lib.empty())
+        loops.push_back(detector_loop_1khz("comedi:///dev/comedi0?channels=0,1&lib=" + comedi_lib,
+                                           "comedi: 2 channels at 2 kHz (I/O thread) through " + comedi_lib, seconds));
+    return loops;
+}
+
 int run(const std::vector<std::string>& argv) {
     if (!argv.empty() && argv[0] == "--help") {
         std::fputs(usage_text, stdout);
@@ -253,7 +376,8 @@ int run(const std::vector<std::string>& argv) {
     }
     if (argv.empty() || argv[0].rfind("--", 0) == 0) throw otf::cli::UsageError("no OTF_EMU given");
     const std::string emu = argv[0];
-    const otf::cli::Args args({argv.begin() + 1, argv.end()}, {"seconds"}, {});
+    const otf::cli::Args args({argv.begin() + 1, argv.end()}, {"seconds", "comedi-lib"}, {});
+    const std::string comedi_lib = args.text("comedi-lib", "");
     // Strictly: a typo read as 0 s would leave the loops without a sample to report.
     const double seconds = args.number("seconds", 1.0);
     if (!(seconds >= 0.05 && seconds <= 600)) throw otf::cli::UsageError("--seconds takes a number from 0.05 to 600");
@@ -288,7 +412,10 @@ int run(const std::vector<std::string>& argv) {
                          {"command_rate", rates},
                          {"haptic_loop_1khz_with_stage_at_19200_baud", stage_loops},
                          {"haply_loop_1khz", haptic_loops},
-                         {"haply_stall_detection", haply_stall(emu)}};
+                         {"haply_stall_detection", haply_stall(emu)},
+                         {"detector_loop_1khz", detector_loops(comedi_lib, seconds)},
+                         {"comedi_stall_detection", comedi_lib.empty() ? Json{{"measured", false}, {"why", "no --comedi-lib"}}
+                                                                       : comedi_stall(comedi_lib)}};
     std::puts(report.dump().c_str());
     return otf::cli::exit_ok;
 }

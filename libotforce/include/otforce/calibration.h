@@ -185,6 +185,8 @@ typedef struct otf_psd_options {
     int32_t diode_alpha_fixed; /* 0 = alpha fitted */
     int32_t units;             /* otf_psd_units of the trace; OTF_PSD_UNITS_UM */
     double viscosity_pa_s;     /* 0 = water at temperature_c (Huber et al. 2009) */
+    int32_t noise_floor;       /* 1: the model adds a fitted white floor (a camera's
+                                  localisation noise, a detector's electronics); 0 */
 } otf_psd_options;
 
 OTF_API int otf_psd_options_init(otf_psd_options *opts, uint32_t struct_size);
@@ -204,7 +206,9 @@ typedef struct otf_psd_result {
                                           active calibration the measured k_B T / D */
     double stiffness_pN_per_um;        /* 2 pi gamma f_c */
     double stiffness_err_pN_per_um;
-    double equipartition_stiffness_pN_per_um; /* k_B T / var(x) (biased low by blur) */
+    double equipartition_stiffness_pN_per_um; /* k_B T / var(x), var(x) without the fitted
+                                          noise floor and restored through a diode's
+                                          filter or a camera's exposure by the model */
     double equipartition_stiffness_err_pN_per_um;
     /* Appended with the detector models, the units and the fit quality. */
     int32_t is_calibration;            /* converged and no gate of otf_psd_quality failed */
@@ -232,13 +236,19 @@ typedef struct otf_psd_result {
     double drive_power;                /* active: W_ex, the spike's power above the thermal
                                           spectrum, in the trace's unit^2 */
     double drive_power_expected_um2;   /* active: W_th = A^2 / (2 (1 + f_c^2 / f_d^2)) */
+    /* Appended with the noise floor: with noise_floor 1, the fitted white floor as a
+     * two-sided density in um^2/Hz (V^2/Hz for volts; a white noise of variance s^2 sampled
+     * at f_s has s^2 / f_s), and its standard error; else 0. A trace without a floor gives
+     * a value within its error of 0, of either sign. */
+    double noise_floor_per_hz;
+    double noise_floor_err_per_hz;
 } otf_psd_result;
 
 /* Calibrates from count samples x_um (in opts->units) at sample_rate_hz. The trace is cut
  * into blocks, their periodograms averaged, and the exact spectrum of a sampled (and, for
  * camera data, exposure-averaged) Ornstein-Uhlenbeck process - which contains aliasing -
  * fitted by maximum likelihood (gamma-distributed averages; Berg-Sorensen and Flyvbjerg
- * 2004). The exposure must not exceed the frame interval. count must give at least 8
+ * 2004). The exposure must not exceed the frame interval. count must give at least 4
  * blocks of 64 samples or more.
  *
  * With OTF_PSD_DETECTOR_DIODE the photodiode's filter is part of the model: the diode

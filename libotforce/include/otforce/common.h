@@ -24,6 +24,15 @@
  * Handles    Opaque. Created through an out-parameter (otf_x_new(otf_x **out, ...)) and
  *            released by otf_x_free(), which accepts NULL.
  *
+ * Ownership  A handle that takes another at creation keeps what it uses alive (reference
+ *            counting): a guidance its scene's snapshots, a teleop its guidance and
+ *            governor, a session everything it owns. Free each handle you created once,
+ *            in any order; an object lives until its last user is freed. A call that
+ *            hands out a handle to an object another handle owns (otf_session_scene())
+ *            gives a new reference, freed like any other handle. Bindings therefore need
+ *            no keep-alive code. Keeping an object alive does not share it between
+ *            threads: a teleop's guidance still serves only the teleop's thread.
+ *
  * Options    Option structs start with "uint32_t struct_size" and are filled by
  *            otf_<x>_options_init(&opts, sizeof opts). Fields are only ever appended:
  *            a struct from an older header (smaller struct_size) gets defaults for the

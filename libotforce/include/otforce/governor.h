@@ -27,7 +27,9 @@ typedef enum otf_governor_flag {
 
 typedef struct otf_governor_options {
     uint32_t struct_size;
-    double max_speed_um_s;    /* default 42.4: 100 um/s bulk escape at h/r = 1.1 (paper 5) */
+    double max_speed_um_s;    /* default 33.92: 80 % of the paper's 42.4, the escape speed at
+                                 h/r = 1.1 (paper 5), so a thermal kick at full speed does not
+                                 free the bead (physics.md section 4) */
     double travel_min_um[3];  /* default 0, 0, 0 */
     double travel_max_um[3];  /* default 80, 80, 80 (use the travel the stage reports) */
     double max_dt_s;          /* default 0.01 */

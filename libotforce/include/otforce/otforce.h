@@ -18,5 +18,6 @@
 #include "otforce/learning.h"
 #include "otforce/calibration.h"
 #include "otforce/vision.h"
+#include "otforce/session.h"
 
 #endif /* OTFORCE_OTFORCE_H */

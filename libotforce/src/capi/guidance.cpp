@@ -1,5 +1,6 @@
 // C entry points of otforce/guidance.h, otforce/governor.h and otforce/planner.h.
 #include <cstring>
+#include <memory>
 
 #include "capi/guard.hpp"
 #include "capi/handles.hpp"
@@ -12,13 +13,14 @@
 #include "otforce/planner.h"
 #include "scene/scene.hpp"
 
+// Shared: a teleop or session that takes these handles keeps them alive (common.h).
 struct otf_guidance {
-    otf::Guidance guidance;
+    std::shared_ptr<otf::Guidance> guidance;
     otf::HandleError error;
 };
 
 struct otf_governor {
-    otf::Governor governor;
+    std::shared_ptr<otf::Governor> governor;
     otf::HandleError error;
 };
 
@@ -38,7 +40,7 @@ int evaluate_tick(const char* function, otf_guidance_forces* forces, otf_guidanc
         const Eigen::Vector3d p = otf::require_point("trapped_um", trapped_um);
         otf::capi::require("stylus_velocity_mm_s", stylus_velocity_mm_s);
         otf::capi::require("guidance", guidance)
-            ->guidance.evaluate(forces, p, Eigen::Map<const Eigen::Vector3d>(stylus_velocity_mm_s),
+            ->guidance->evaluate(forces, p, Eigen::Map<const Eigen::Vector3d>(stylus_velocity_mm_s),
                                 time_s);
     });
     if (status != OTF_OK) {
@@ -50,8 +52,12 @@ int evaluate_tick(const char* function, otf_guidance_forces* forces, otf_guidanc
 
 }  // namespace
 
-otf::Guidance& otf::capi::guidance_of(otf_guidance* guidance) { return guidance->guidance; }
-otf::Governor& otf::capi::governor_of(otf_governor* governor) { return governor->governor; }
+const std::shared_ptr<otf::Guidance>& otf::capi::guidance_of(otf_guidance* guidance) {
+    return guidance->guidance;
+}
+const std::shared_ptr<otf::Governor>& otf::capi::governor_of(otf_governor* governor) {
+    return governor->governor;
+}
 
 extern "C" {
 
@@ -73,7 +79,7 @@ OTF_API int otf_guidance_new(otf_guidance** out, const otf_scene* scene, const o
                                      .scale(OTF_FRAME_SAMPLE_UM, OTF_FRAME_HAPTIC_MM);
         const otf_guidance_options options = otf::read_options(
             guidance_options_name, opts, otf::Guidance::defaults(), otf::Guidance::fields());
-        *out = new otf_guidance{otf::Guidance(s.store(), mm_per_um, options), {}};
+        *out = new otf_guidance{std::make_shared<otf::Guidance>(s.store(), mm_per_um, options), {}};
     });
 }
 
@@ -84,19 +90,19 @@ OTF_API int otf_guidance_get_options(otf_guidance_options* opts, const otf_guida
         otf::capi::require("guidance", guidance);
         otf::capi::require("opts", opts);
         otf::write_options(guidance_options_name, opts, opts->struct_size,
-                           guidance->guidance.options(), otf::Guidance::fields());
+                           guidance->guidance->options(), otf::Guidance::fields());
     });
 }
 
 OTF_API int otf_guidance_engage(otf_guidance* guidance, double time_s) {
     return otf::capi::guard(__func__, otf::capi::error_of(guidance), [&] {
-        otf::capi::require("guidance", guidance)->guidance.engage(time_s);
+        otf::capi::require("guidance", guidance)->guidance->engage(time_s);
     });
 }
 
 OTF_API int otf_guidance_disengage(otf_guidance* guidance) {
     return otf::capi::guard(__func__, otf::capi::error_of(guidance), [&] {
-        otf::capi::require("guidance", guidance)->guidance.disengage();
+        otf::capi::require("guidance", guidance)->guidance->disengage();
     });
 }
 
@@ -153,7 +159,7 @@ OTF_API int otf_guidance_field(double* out_force_N, double* out_potential_N_mm,
     return otf::capi::guard(__func__, otf::capi::error_of(guidance), [&] {
         otf::capi::require("out_force_N", out_force_N);
         otf::capi::require("out_potential_N_mm", out_potential_N_mm);
-        otf::Guidance& g = otf::capi::require("guidance", guidance)->guidance;
+        otf::Guidance& g = *otf::capi::require("guidance", guidance)->guidance;
         const otf::FieldSample sample =
             g.field_of(g.snapshot(), otf::require_point("point_um", point_um));
         otf::capi::put_xyz(out_force_N, sample.force_N);
@@ -164,7 +170,7 @@ OTF_API int otf_guidance_field(double* out_force_N, double* out_potential_N_mm,
 OTF_API int otf_guidance_damping(double* out_N_s_per_mm, const otf_guidance* guidance) {
     return otf::capi::guard(__func__, otf::capi::error_of(guidance), [&] {
         otf::capi::require("out_N_s_per_mm", out_N_s_per_mm);
-        *out_N_s_per_mm = otf::capi::require("guidance", guidance)->guidance.damping_N_s_per_mm();
+        *out_N_s_per_mm = otf::capi::require("guidance", guidance)->guidance->damping_N_s_per_mm();
     });
 }
 
@@ -189,7 +195,7 @@ OTF_API int otf_governor_new(otf_governor** out, const double start_um[3],
         const otf_governor_options options = otf::read_options(
             governor_options_name, opts, otf::Governor::defaults(), otf::Governor::fields());
         const Eigen::Vector3d start = otf::require_point("start_um", start_um);
-        *out = new otf_governor{otf::Governor(start, options), {}};
+        *out = new otf_governor{std::make_shared<otf::Governor>(start, options), {}};
     });
 }
 
@@ -200,7 +206,7 @@ OTF_API int otf_governor_step(double* out_stage_um, uint32_t* out_flags, otf_gov
     return otf::capi::guard(__func__, otf::capi::error_of(governor), [&] {
         otf::capi::require("out_stage_um", out_stage_um);
         otf::capi::require("out_flags", out_flags);
-        otf::Governor& g = otf::capi::require("governor", governor)->governor;
+        otf::Governor& g = *otf::capi::require("governor", governor)->governor;
         const std::uint32_t flags = g.step(otf::require_point("target_um", target_um), dt_s);
         otf::capi::put_xyz(out_stage_um, g.position_um());
         *out_flags = flags;
@@ -210,7 +216,7 @@ OTF_API int otf_governor_step(double* out_stage_um, uint32_t* out_flags, otf_gov
 OTF_API int otf_governor_reset(otf_governor* governor, const double position_um[3]) {
     return otf::capi::guard(__func__, otf::capi::error_of(governor), [&] {
         otf::capi::require("governor", governor)
-            ->governor.reset(otf::require_point("position_um", position_um));
+            ->governor->reset(otf::require_point("position_um", position_um));
     });
 }
 
@@ -218,7 +224,7 @@ OTF_API int otf_governor_position(double* out_um, const otf_governor* governor) 
     return otf::capi::guard(__func__, otf::capi::error_of(governor), [&] {
         otf::capi::require("out_um", out_um);
         otf::capi::put_xyz(out_um,
-                           otf::capi::require("governor", governor)->governor.position_um());
+                           otf::capi::require("governor", governor)->governor->position_um());
     });
 }
 
@@ -242,7 +248,7 @@ OTF_API int otf_plan_path(double* out_xyz_um, size_t capacity, otf_plan_result* 
     return otf::capi::guard(__func__, otf::capi::error_of(guidance), [&] {
         otf::capi::require("out_result", out_result);
         otf::check_struct_size(plan_result_name, out_result->struct_size, otf::plan_result_fields());
-        otf::Guidance& g = otf::capi::require("guidance", guidance)->guidance;
+        otf::Guidance& g = *otf::capi::require("guidance", guidance)->guidance;
         const otf_plan_options options =
             otf::read_options(plan_options_name, opts, otf::plan_defaults(), otf::plan_option_fields());
         const otf::Plan plan = otf::plan_path(g, otf::require_point("start_um", start_um), options);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 
 #include "frames/frames.hpp"
 #include "guidance/governor.hpp"
@@ -21,9 +22,13 @@ inline void put_xyz(double* out, const Eigen::Vector3d& v) {
     out[2] = v.z();
 }
 
+// The objects behind handles are shared (common.h, "Ownership"): a handle that takes
+// another keeps a reference to what it uses.
 Scene& scene_of(const otf_scene* scene);
 const Frames& frames_of(const otf_frames* frames);
-Guidance& guidance_of(otf_guidance* guidance);
-Governor& governor_of(otf_governor* governor);
+const std::shared_ptr<Guidance>& guidance_of(otf_guidance* guidance);
+const std::shared_ptr<Governor>& governor_of(otf_governor* governor);
+// A new scene handle on an existing scene (the caller frees it; the scene lives on).
+otf_scene* scene_handle(std::shared_ptr<Scene> scene);
 
 }  // namespace otf::capi

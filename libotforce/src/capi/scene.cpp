@@ -1,4 +1,5 @@
 // C entry points of otforce/scene.h.
+#include <memory>
 #include <string>
 
 #include "capi/guard.hpp"
@@ -7,8 +8,7 @@
 #include "scene/scene.hpp"
 
 struct otf_scene {
-    explicit otf_scene(const otf_scene_options& options) : scene(options) {}
-    otf::Scene scene;
+    std::shared_ptr<otf::Scene> scene;
     otf::HandleError error;
 };
 
@@ -18,7 +18,7 @@ namespace {
 template <class Body>
 int on_scene(const char* function, const otf_scene* handle, Body&& body) noexcept {
     return otf::capi::guard(function, otf::capi::error_of(handle), [&] {
-        body(const_cast<otf_scene*>(otf::capi::require("scene", handle))->scene);
+        body(*otf::capi::require("scene", handle)->scene);
     });
 }
 
@@ -32,7 +32,11 @@ double require_radius(double radius_um) {
 }  // namespace
 
 otf::Scene& otf::capi::scene_of(const otf_scene* scene) {
-    return const_cast<otf_scene*>(scene)->scene;
+    return *scene->scene;
+}
+
+otf_scene* otf::capi::scene_handle(std::shared_ptr<Scene> scene) {
+    return new otf_scene{std::move(scene), {}};
 }
 
 extern "C" {
@@ -49,8 +53,8 @@ OTF_API int otf_scene_options_init(otf_scene_options* opts, uint32_t struct_size
 OTF_API int otf_scene_new(otf_scene** out, const otf_scene_options* opts) {
     return otf::capi::guard(__func__, nullptr, [&] {
         otf::capi::require("out", out);
-        *out = new otf_scene(otf::read_options(scene_options_name, opts, otf::Scene::defaults(),
-                                               otf::Scene::fields()));
+        *out = otf::capi::scene_handle(std::make_shared<otf::Scene>(otf::read_options(
+            scene_options_name, opts, otf::Scene::defaults(), otf::Scene::fields())));
     });
 }
 

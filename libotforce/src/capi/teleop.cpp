@@ -4,6 +4,7 @@
 
 #include "capi/guard.hpp"
 #include "capi/handles.hpp"
+#include "capi/tick_flat.hpp"
 #include "otforce/teleop.h"
 #include "teleop/teleop.hpp"
 
@@ -58,14 +59,23 @@ OTF_API int otf_teleop_new(otf_teleop** out, otf_guidance* guidance, otf_governo
                            const otf_frames* frames, const otf_teleop_options* opts) {
     return otf::capi::guard(__func__, nullptr, [&] {
         otf::capi::require("out", out);
-        otf::Guidance& g = otf::capi::guidance_of(otf::capi::require("guidance", guidance));
-        otf::Governor& gov = otf::capi::governor_of(otf::capi::require("governor", governor));
+        const auto& g = otf::capi::guidance_of(otf::capi::require("guidance", guidance));
+        const auto& gov = otf::capi::governor_of(otf::capi::require("governor", governor));
         const double um_per_mm = otf::capi::frames_of(otf::capi::require("frames", frames))
                                      .scale(OTF_FRAME_HAPTIC_MM, OTF_FRAME_SAMPLE_UM);
         const otf_teleop_options options =
             otf::read_options(options_name, opts, otf::Teleop::defaults(), otf::Teleop::fields());
         *out = new otf_teleop{otf::Teleop(g, gov, um_per_mm, options), {}};
     });
+}
+
+OTF_API int otf_teleop_new_flat(otf_teleop** out, otf_guidance* guidance, otf_governor* governor,
+                                const otf_frames* frames, const double beam_camera_um[3]) {
+    if (beam_camera_um == nullptr)
+        return otf::capi::fail(nullptr, __func__, OTF_E_NULL, "beam_camera_um is NULL");
+    otf_teleop_options options = otf::Teleop::defaults();
+    std::memcpy(options.beam_camera_um, beam_camera_um, sizeof options.beam_camera_um);
+    return otf_teleop_new(out, guidance, governor, frames, &options);
 }
 
 OTF_API void otf_teleop_free(otf_teleop* teleop) { delete teleop; }
@@ -120,16 +130,7 @@ OTF_API int otf_teleop_tick_flat(double* out_values, size_t out_capacity, uint32
         input.camera_age_s = camera_age_s;
         return input;
     });
-    const struct {
-        int at;
-        const double* xyz;
-    } vectors[] = {{OTF_TELEOP_FLAT_FORCE, out.force_N},
-                   {OTF_TELEOP_FLAT_STAGE_TARGET, out.stage_target_um},
-                   {OTF_TELEOP_FLAT_TRAPPED, out.trapped_um},
-                   {OTF_TELEOP_FLAT_FIELD, out.field_N},
-                   {OTF_TELEOP_FLAT_FIXTURE, out.fixture_N},
-                   {OTF_TELEOP_FLAT_DRAG, out.drag_N}};
-    for (const auto& v : vectors) std::memcpy(out_values + v.at, v.xyz, 3 * sizeof(double));
+    otf::capi::put_tick_vectors(out_values, out);
     *out_flags = out.flags;
     return ticked;
 }

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 
 namespace otf {
@@ -10,8 +11,8 @@ namespace otf {
 otf_frames_options Frames::defaults() {
     otf_frames_options o{};
     o.struct_size = sizeof o;
-    o.pixel_size_um = 0.200;         // physics.md section 2: 1 px = 200 nm in the sample
-    o.image_px_per_haptic_mm = 3.0;  // paper section 6: 1 mm of stylus = 3 px
+    o.pixel_size_um = constants::pixel_size_um;  // physics.md section 2
+    o.image_px_per_haptic_mm = constants::image_px_per_haptic_mm;  // paper section 6
     // The 3.3 pN escape force (physics.md section 6) shown at the 2 N display cap (section 2).
     o.display_N_per_pN = 0.6;
     return o;

@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 
 namespace otf {
@@ -9,7 +10,7 @@ namespace otf {
 otf_governor_options Governor::defaults() {
     otf_governor_options o{};
     o.struct_size = sizeof o;
-    o.max_speed_um_s = 42.4;  // paper section 5: 100 / 2.36
+    o.max_speed_um_s = constants::default_max_speed_um_s;  // physics.md section 4
     for (int i = 0; i < 3; ++i) {
         o.travel_min_um[i] = 0.0;
         o.travel_max_um[i] = 80.0;

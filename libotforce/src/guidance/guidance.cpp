@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "guidance/kernels.hpp"
 
@@ -19,9 +20,9 @@ otf_guidance_options Guidance::defaults() {
     o.firas_eta_N_mm3 = 0.009;
     o.fixture_stiffness_N_per_mm = 0.2;      // paper section 6c
     o.fixture_activation_factor = 1.2;       // paper section 6c
-    o.damping_N_s_per_mm = 2.0 / 70.0;       // paper section 6b: 2 N at 70 mm/s
-    o.device_max_damping_N_s_per_mm = 0.005; // physics.md section 4: Phantom Omni, 5 N s/m
-    o.force_max_N = 2.0;                     // paper section 6
+    o.damping_N_s_per_mm = constants::paper_damping_N_s_per_mm;  // paper section 6b
+    o.device_max_damping_N_s_per_mm = constants::omni_max_damping_N_s_per_mm;  // physics.md section 4
+    o.force_max_N = constants::force_max_N;  // paper section 6
     o.ramp_in_s = 0.5;
     return o;
 }

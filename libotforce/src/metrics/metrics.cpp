@@ -5,13 +5,14 @@
 #include <cmath>
 #include <string>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 
 namespace otf {
 
 namespace {
 
-constexpr double degrees_per_radian = 180.0 / 3.14159265358979323846;
+using constants::degrees_per_radian;
 
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
     const double na = a.norm(), nb = b.norm();

@@ -4,13 +4,14 @@
 #include <cstdio>
 #include <string>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 
 namespace otf::physics {
 
 namespace {
 
-constexpr double pi = 3.14159265358979323846;
+using constants::pi;
 
 // x = r/h for a sphere of radius r whose centre is h above the glass; h <= r would put the
 // sphere into the glass, where no wall formula applies.
@@ -58,7 +59,7 @@ double water_viscosity_pa_s(double temperature_c) {
     }
     static constexpr double a[] = {280.68, 511.45, 61.131, 0.45903};
     static constexpr double b[] = {-1.9, -7.7, -19.6, -40.0};
-    const double t = (temperature_c + 273.15) / 300.0;
+    const double t = (temperature_c + constants::zero_celsius_K) / 300.0;
     double sum = 0.0;
     for (int i = 0; i < 4; ++i) sum += a[i] * std::pow(t, b[i]);
     return sum * 1e-6;

@@ -3,12 +3,13 @@
 #include <cmath>
 #include <string>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 
 namespace otf {
 
 namespace {
-constexpr double pi = 3.14159265358979323846;
+using constants::pi;
 
 std::string id_text(std::int32_t id) { return "id " + std::to_string(id); }
 

@@ -4,14 +4,15 @@
 #include <cstdio>
 #include <string>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "physics/hydrodynamics.hpp"
 
 namespace otf::trap {
 
 double thermal_energy_pN_um(double temperature_c) {
-    constexpr double boltzmann_J_per_K = 1.380649e-23;  // exact (SI 2019)
-    return boltzmann_J_per_K * (require_finite("temperature_c", temperature_c) + 273.15) * 1e18;
+    return constants::boltzmann_pN_um_per_K *
+           (require_finite("temperature_c", temperature_c) + constants::zero_celsius_K);
 }
 
 otf_trap_options TrapModel::defaults() {
@@ -54,7 +55,7 @@ TrapModel::TrapModel(const otf_trap_options& options) : options_(options) {
                   require_positive("stiffness_y_pN_per_um", options.stiffness_y_pN_per_um),
                   require_positive("stiffness_z_pN_per_um", options.stiffness_z_pN_per_um)};
     s_max_pN_ = require_positive("escape_force_pN", options.escape_force_pN) * std::sqrt(std::exp(1.0));
-    kT_pN_um_ = thermal_energy_pN_um(options.temperature_c);
+    kT_pN_um_ = trap::thermal_energy_pN_um(options.temperature_c);
 }
 
 namespace {

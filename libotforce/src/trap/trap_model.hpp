@@ -28,6 +28,10 @@ public:
     bool escaped(const Vec3& offset_um) const;
     Vec3 step(const Vec3& offset_um, const Vec3& stage_velocity_um_s, double dt_s);
     void seed(std::uint64_t seed) { random_.reseed(seed); }
+    const Vec3& stiffness_pN_per_um() const { return stiffness_; }
+    const Vec3& drag_pN_s_per_um() const { return drag_; }  // wall-corrected, per axis
+    double thermal_energy_pN_um() const { return kT_pN_um_; }
+    double s_max_pN() const { return s_max_pN_; }  // |K d| at the force maximum
 
 private:
     otf_trap_options options_;
