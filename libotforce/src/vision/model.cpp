@@ -65,58 +65,31 @@ double blurred_shape_exact(Shape shape, double rho, double radius, double sigma)
     return std::clamp(sum * h / 3.0, 0.0, 1.0);
 }
 
+namespace dome_table {
+double g[size];
+double slope[size];
 namespace {
-
-constexpr double dome_step = 1.0 / 32.0, dome_lo = -9.0, dome_hi = 40.0;
-constexpr int dome_size = static_cast<int>((dome_hi - dome_lo) / dome_step) + 1;
-
-struct DomeTable {
-    double g[dome_size], slope[dome_size];
-};
-
 // g(v) and g'(v) with w = y^2 in g = integral of sqrt(w) phi(v - w) dw: the integrands
 // 2 y^2 phi(v - y^2) and -2 y^2 (v - y^2) phi(v - y^2) are smooth, so Simpson converges.
-const DomeTable& dome_table() {
-    static const DomeTable table = [] {
-        DomeTable t{};
-        for (int i = 0; i < dome_size; ++i) {
-            const double v = dome_lo + i * dome_step, top = std::sqrt(v + 9.0);
-            const int n = 400;
-            const double h = top / n;
-            double g = 0.0, slope = 0.0;
-            for (int k = 0; k <= n; ++k) {
-                const double y = k * h, x = v - y * y;
-                const double phi = std::exp(-0.5 * x * x) / std::sqrt(2.0 * M_PI);
-                const double weight = k == 0 || k == n ? 1.0 : (k % 2 == 1 ? 4.0 : 2.0);
-                g += weight * 2.0 * y * y * phi;
-                slope -= weight * 2.0 * y * y * x * phi;
-            }
-            t.g[i] = g * h / 3.0;
-            t.slope[i] = slope * h / 3.0;
+const bool filled = [] {
+    for (int i = 0; i < size; ++i) {
+        const double v = lo + i * step, top = std::sqrt(v + 9.0);
+        const int n = 400;
+        const double h = top / n;
+        double sum_g = 0.0, sum_slope = 0.0;
+        for (int k = 0; k <= n; ++k) {
+            const double y = k * h, x = v - y * y;
+            const double phi = std::exp(-0.5 * x * x) / std::sqrt(2.0 * M_PI);
+            const double weight = k == 0 || k == n ? 1.0 : (k % 2 == 1 ? 4.0 : 2.0);
+            sum_g += weight * 2.0 * y * y * phi;
+            sum_slope -= weight * 2.0 * y * y * x * phi;
         }
-        return t;
-    }();
-    return table;
-}
-
-const bool dome_filled = (dome_table(), true);  // when the library loads, not in a fit
-
-}  // namespace
-
-DomeEdge dome_edge(double v) {
-    if (v <= dome_lo) return {0.0, 0.0};
-    if (v >= dome_hi) {
-        const double inv2 = 1.0 / (v * v), root = std::sqrt(v);
-        return {root * (1.0 - inv2 / 8.0), 0.5 / root * (1.0 + 3.0 * inv2 / 8.0)};
+        g[i] = sum_g * h / 3.0;
+        slope[i] = sum_slope * h / 3.0;
     }
-    const DomeTable& t = dome_table();
-    const double position = (v - dome_lo) / dome_step;
-    int i = std::min(static_cast<int>(position), dome_size - 2);
-    const double x = position - i, h = dome_step;
-    const double h00 = (1 + 2 * x) * (1 - x) * (1 - x), h10 = x * (1 - x) * (1 - x);
-    const double h01 = x * x * (3 - 2 * x), h11 = x * x * (x - 1);
-    return {h00 * t.g[i] + h10 * h * t.slope[i] + h01 * t.g[i + 1] + h11 * h * t.slope[i + 1],
-            t.slope[i] + x * (t.slope[i + 1] - t.slope[i])};
-}
+    return true;
+}();
+}  // namespace
+}  // namespace dome_table
 
 }  // namespace otf::vision

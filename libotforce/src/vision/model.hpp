@@ -2,6 +2,8 @@
 // a Gaussian PSF of standard deviation s, seen at distance rho from the disc centre.
 #pragma once
 
+#include <cmath>
+
 namespace otf::vision {
 
 // The unblurred radial shapes of the image models (otforce/vision.h "Image models").
@@ -55,11 +57,35 @@ inline NormalAt normal_at(double u) {
 // (vision/fit.cpp) is sqrt(s (R + rho)) / R * g((R - rho)/s): the exact chord
 // sqrt((R - rho)(R + rho))/R with its singular factor sqrt(R - rho) blurred, which is where
 // the blur acts; the rest varies on the scale of R.
+// Inline for the fitter's pixel loop, as normal_at.
 struct DomeEdge {
     double g;
     double slope;
 };
-DomeEdge dome_edge(double v);
+
+namespace dome_table {
+constexpr double step = 1.0 / 32.0, lo = -9.0, hi = 40.0;
+constexpr int size = static_cast<int>((hi - lo) / step) + 1;
+extern double g[size];  // filled once, when the library loads
+extern double slope[size];
+}  // namespace dome_table
+
+inline DomeEdge dome_edge(double v) {
+    namespace t = dome_table;
+    if (v <= t::lo) return {0.0, 0.0};
+    if (v >= t::hi) {
+        const double inv2 = 1.0 / (v * v), root = std::sqrt(v);
+        return {root * (1.0 - inv2 / 8.0), 0.5 / root * (1.0 + 3.0 * inv2 / 8.0)};
+    }
+    const double position = (v - t::lo) * (1.0 / t::step);
+    int i = static_cast<int>(position);
+    if (i > t::size - 2) i = t::size - 2;
+    const double x = position - i, h = t::step;
+    const double h00 = (1 + 2 * x) * (1 - x) * (1 - x), h10 = x * (1 - x) * (1 - x);
+    const double h01 = x * x * (3 - 2 * x), h11 = x * x * (x - 1);
+    return {h00 * t::g[i] + h10 * h * t::slope[i] + h01 * t::g[i + 1] + h11 * h * t::slope[i + 1],
+            t::slope[i] + x * (t::slope[i + 1] - t::slope[i])};
+}
 
 // The fitter's blurred disc (vision/fit.cpp): the straight-edge profile Phi((R - rho)/s)
 // with the first-order curvature correction, Phi(u) with u = (R - rho)/s - s/(2R).
