@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "cli/modules.hpp"
+
 namespace otf::cli {
 
 // Exit codes: a contract with scripts.
@@ -107,6 +109,7 @@ void check(int status, const std::string& message);
 // Runs a tool's body and turns its exceptions into a message on stderr and an exit code.
 template <class Body>
 int run(const char* tool, Body&& body) {
+    stop_idle_blas_threads();
     try {
         return body();
     } catch (const UsageError& e) {

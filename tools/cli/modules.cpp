@@ -36,4 +36,14 @@ void* module_function(const std::string& name, const char* symbol, const std::st
     throw std::runtime_error("cannot load " + what + " " + name + ":" + tried);
 }
 
+void stop_idle_blas_threads() {
+    // OpenBLAS (behind OpenCV's LAPACK on Debian) starts its worker threads when it is
+    // loaded, and each spins on sched_yield for 2^28 cycles (OPENBLAS_THREAD_TIMEOUT,
+    // driver/others/blas_server.c) before it sleeps: a tenth of a second of a core that
+    // the tool's own work needs. The tools call no BLAS themselves; a BLAS call (from
+    // OpenCV) starts them again.
+    using Shutdown = int (*)();
+    if (auto shutdown = reinterpret_cast<Shutdown>(dlsym(RTLD_DEFAULT, "blas_thread_shutdown_"))) shutdown();
+}
+
 }  // namespace otf::cli

@@ -18,4 +18,8 @@ std::vector<std::string> module_candidates(const std::string& name);
 // found or lacks it is a std::runtime_error listing what was tried, `what` saying which.
 void* module_function(const std::string& name, const char* symbol, const std::string& what);
 
+// Ends the BLAS library's worker threads if it started any at load time (they busy-wait;
+// a BLAS call would start them again); nothing without OpenBLAS.
+void stop_idle_blas_threads();
+
 }  // namespace otf::cli
