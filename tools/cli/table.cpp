@@ -48,13 +48,19 @@ TableRequest table_request(const Args& args, std::vector<ColumnSpec> columns) {
 }
 
 Table::Table(std::string label, std::map<std::string, std::vector<double>> values, std::size_t rows,
-             std::vector<std::size_t> lines)
+             std::vector<LineRun> lines)
     : label_(std::move(label)), values_(std::move(values)), rows_(rows), lines_(std::move(lines)) {}
 
 const std::vector<double>& Table::column(const std::string& name) const { return values_.at(name); }
 
 std::string Table::where(std::size_t row) const {
-    if (!lines_.empty()) return label_ + ":" + std::to_string(row < lines_.size() ? lines_[row] : 0);
+    if (!lines_.empty()) {
+        // The last run that starts at or before the row (the first starts at row 0).
+        const auto run = std::upper_bound(lines_.begin(), lines_.end(), row,
+                                          [](std::size_t r, const LineRun& l) { return r < l.row; });
+        const LineRun& l = *(run - 1);
+        return label_ + ":" + std::to_string(l.line + row - l.row);
+    }
     return label_ + ", row " + std::to_string(row + 1);
 }
 

@@ -36,6 +36,13 @@ struct TableRequest {
 
 class Args;
 
+// Where a text table's rows lie in its file, as runs: row `row` is on line `line` and each
+// row after it on the next line, up to the next run (a comment line starts one), so a
+// million rows need one entry, not a million.
+struct LineRun {
+    std::size_t row, line;
+};
+
 // The request of a tool's command line: its columns, --column and --max-input-mb (which
 // the command must accept as options).
 TableRequest table_request(const Args& args, std::vector<ColumnSpec> columns);
@@ -53,13 +60,13 @@ public:
 
     // For the readers: a table of `rows` values per named column.
     Table(std::string label, std::map<std::string, std::vector<double>> values, std::size_t rows,
-          std::vector<std::size_t> lines);
+          std::vector<LineRun> lines);
 
 private:
     std::string label_;
     std::map<std::string, std::vector<double>> values_;
     std::size_t rows_;
-    std::vector<std::size_t> lines_;  // text: the file line of each row
+    std::vector<LineRun> lines_;  // text: the rows' file lines, in row order; empty for binary
 };
 
 // Shared by the readers (table.cpp): which file column (0-based, -1 = absent) each

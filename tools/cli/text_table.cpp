@@ -1,8 +1,12 @@
-// Delimited text: read whole (bounded) into memory, then parsed line by line without a
-// copy per line (a large file in two halves on two threads, its errors still reported
-// in file order with their lines). The delimiter is the most frequent of comma, tab and semicolon on the
-// first line that is not a comment, or else runs of whitespace.
+// Delimited text: a regular file mapped, a stream read whole (bounded), then parsed line
+// by line without a copy per line (a large file in two halves on two threads, its errors
+// still reported in file order with their lines). The delimiter is the most frequent of
+// comma, tab and semicolon on the first line that is not a comment, or else runs of
+// whitespace.
+#include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -14,7 +18,6 @@
 #include <string_view>
 #include <system_error>
 #include <thread>
-#include <type_traits>
 
 #include "cli/cli.hpp"
 #include "cli/progress.hpp"
@@ -26,44 +29,89 @@ namespace {
 
 constexpr std::size_t max_line_bytes = std::size_t{1} << 20;
 
-// The whole file, refused past the limit; a NUL byte (binary data, /dev/zero, UTF-16) is
-// refused at once with its line, so an endless stream ends within one chunk.
-std::string slurp(const std::string& path, const TableRequest& request) {
-    std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), std::fclose);
-    if (!f) throw InputError(path + ": cannot open the file for reading (" +
-                             std::generic_category().message(errno) + ")");
-    struct stat st {};
-    std::uint64_t size = 0;
-    if (::fstat(fileno(f.get()), &st) == 0 && S_ISREG(st.st_mode)) {
-        size = static_cast<std::uint64_t>(st.st_size);
-        check_size(path, size, request);
-    }
-    std::string text;
-    if (size > 0) text.reserve(static_cast<std::size_t>(size));
-    Progress progress("reading " + path, static_cast<std::size_t>(size));
-    char chunk[1 << 16];
-    std::size_t lines = 1;
-    for (;;) {
-        const std::size_t n = std::fread(chunk, 1, sizeof chunk, f.get());
-        if (n == 0) break;
-        if (const void* nul = std::memchr(chunk, '\0', n)) {
-            const std::size_t at = static_cast<const char*>(nul) - chunk;
-            lines += static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) +
-                     static_cast<std::size_t>(std::count(chunk, chunk + at, '\n'));
-            const bool utf16 = text.empty() && n >= 2 &&
-                               ((chunk[0] == '\xff' && chunk[1] == '\xfe') || (chunk[0] == '\xfe' && chunk[1] == '\xff'));
-            throw InputError(path + ":" + std::to_string(lines) +
-                             (utf16 ? ": the file is UTF-16 text; save it as UTF-8"
-                                    : ": a NUL byte: this is binary data, not a text table"));
-        }
-        text.append(chunk, n);
-        check_size(path, text.size(), request);
-        progress.update(text.size());
-    }
-    if (std::ferror(f.get())) throw InputError(path + ": read error after " + std::to_string(text.size()) + " bytes");
-    progress.update(size);
-    return text;
+// The error for a NUL byte at `at` in `text` (binary data, /dev/zero, UTF-16), with its line.
+InputError nul_error(const std::string& path, std::string_view text, std::size_t at) {
+    const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + at, '\n'));
+    const bool utf16 = text.size() >= 2 && ((text[0] == '\xff' && text[1] == '\xfe') || (text[0] == '\xfe' && text[1] == '\xff'));
+    return InputError(path + ":" + std::to_string(line) +
+                      (utf16 ? ": the file is UTF-16 text; save it as UTF-8"
+                             : ": a NUL byte: this is binary data, not a text table"));
 }
+
+// The file's bytes, refused past the size limit or with a NUL byte. A regular file is
+// mapped: its page-cache pages are read where they lie, with no copy and no zeroed pages
+// of our own (a third of the time of a 10^6-row file when it was read into a string). A
+// stream (a pipe, /dev/zero) is read in chunks, each checked, so an endless one ends
+// within one chunk.
+class Text {
+public:
+    Text(const std::string& path, const TableRequest& request) {
+        struct Descriptor {
+            int fd;
+            ~Descriptor() {
+                if (fd >= 0) ::close(fd);
+            }
+        } const file{::open(path.c_str(), O_RDONLY | O_CLOEXEC)};
+        const int fd = file.fd;
+        if (fd < 0)
+            throw InputError(path + ": cannot open the file for reading (" +
+                             std::generic_category().message(errno) + ")");
+        struct stat st {};
+        if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+            const auto size = static_cast<std::uint64_t>(st.st_size);
+            check_size(path, size, request);
+            if (size == 0) return;
+            // MAP_POPULATE: the pages mapped in one call, not one fault each.
+            void* map = ::mmap(nullptr, static_cast<std::size_t>(size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+            if (map != MAP_FAILED) {
+                map_ = map;
+                size_ = static_cast<std::size_t>(size);
+                const std::string_view all = view();
+                if (const void* nul = std::memchr(all.data(), '\0', all.size())) {
+                    const InputError error = nul_error(path, all, static_cast<std::size_t>(static_cast<const char*>(nul) - all.data()));
+                    release();
+                    throw error;
+                }
+                return;
+            }
+        }
+        read_stream(path, fd, request, static_cast<std::size_t>(S_ISREG(st.st_mode) ? st.st_size : 0));
+    }
+    ~Text() { release(); }
+    Text(const Text&) = delete;
+    Text& operator=(const Text&) = delete;
+
+    std::string_view view() const {
+        return map_ != nullptr ? std::string_view(static_cast<const char*>(map_), size_) : std::string_view(owned_);
+    }
+
+private:
+    void read_stream(const std::string& path, int fd, const TableRequest& request, std::size_t size) {
+        if (size > 0) owned_.reserve(size);
+        Progress progress("reading " + path, size);
+        char chunk[1 << 16];
+        for (;;) {
+            const ssize_t n = ::read(fd, chunk, sizeof chunk);
+            if (n < 0 && errno == EINTR) continue;
+            if (n < 0) throw InputError(path + ": read error after " + std::to_string(owned_.size()) + " bytes");
+            if (n == 0) break;
+            const std::size_t before = owned_.size();
+            owned_.append(chunk, static_cast<std::size_t>(n));
+            if (const void* nul = std::memchr(owned_.data() + before, '\0', static_cast<std::size_t>(n)))
+                throw nul_error(path, owned_, static_cast<std::size_t>(static_cast<const char*>(nul) - owned_.data()));
+            check_size(path, owned_.size(), request);
+            progress.update(owned_.size());
+        }
+        progress.update(size);
+    }
+    void release() {
+        if (map_ != nullptr) ::munmap(map_, size_);
+        map_ = nullptr;
+    }
+    void* map_ = nullptr;
+    std::size_t size_ = 0;
+    std::string owned_;
+};
 
 // Plain loops: string_view's find_first_not_of calls memchr once per character, which a
 // million short lines pay for several times each.
@@ -144,13 +192,14 @@ struct Line {
     std::size_t number;
 };
 
-// The rows of one stretch of the data: each requested column's values and each row's line
-// number, the first blank line that no data has followed yet, and whether the stretch
-// had a data line before any error. A stretch stops at its first error (kept, to be
-// thrown in file order).
+// The rows of one stretch of the data: each requested column's values and where the rows
+// lie in the file, the first blank line that no data has followed yet, and whether the
+// stretch had a data line before any error. A stretch stops at its first error (kept, to
+// be thrown in file order).
 struct Part {
     std::vector<std::vector<double>> columns;
-    std::vector<std::size_t> lines;
+    std::vector<LineRun> lines;
+    std::size_t rows = 0;
     std::size_t pending_empty_line = 0;
     bool data_seen = false;
     std::exception_ptr error;
@@ -164,7 +213,7 @@ struct Layout {
     std::size_t width;
     bool header;
     const std::vector<int>& index;
-    std::size_t row_bytes;  // the first row's, to reserve room for the rows
+    double rows_per_byte;  // of the data's first lines, to reserve room for the rows
 };
 
 // The line at the front of `rest`, numbered line_number + 1; false at the end.
@@ -210,14 +259,17 @@ void take(const Layout& layout, const Line& line, std::vector<std::string_view>&
         }
         part.columns[c].push_back(value);
     }
-    part.lines.push_back(line.number);
+    // A new run unless this row is on the line after the previous row's.
+    if (part.lines.empty() || part.lines.back().line + (part.rows - part.lines.back().row) != line.number)
+        part.lines.push_back({part.rows, line.number});
+    ++part.rows;
 }
 
 // The lines of `text`, the first of them numbered first_line + 1, as data rows: comments
-// skipped, a blank line an error once data follows it. `progress` (may be null) follows
-// the bytes read, `done` bytes before this stretch.
-Part read_part(const Layout& layout, std::string_view text, std::size_t first_line, Progress* progress,
-               std::size_t done) {
+// skipped, a blank line an error once data follows it. Room is reserved for `rows` rows.
+// `progress` (may be null) follows the bytes read, `done` bytes before this stretch.
+Part read_part(const Layout& layout, std::string_view text, std::size_t first_line, std::size_t rows,
+               Progress* progress, std::size_t done) {
     Part part;
     std::vector<std::string_view> cells;
     std::string_view rest = text;
@@ -226,18 +278,16 @@ Part read_part(const Layout& layout, std::string_view text, std::size_t first_li
     // Nothing may leave: on a second thread an exception would end the program.
     try {
         part.columns.resize(layout.index.size());
-        // Room for every row at the first row's length, so the columns grow once or twice.
-        const std::size_t expected_rows = text.size() / std::max<std::size_t>(layout.row_bytes, 2) + 16;
-        part.lines.reserve(expected_rows);
         for (std::size_t c = 0; c < layout.index.size(); ++c)
-            if (layout.index[c] >= 0) part.columns[c].reserve(expected_rows);
+            if (layout.index[c] >= 0) part.columns[c].reserve(rows);
         while (next_line(rest, line_number, layout.path, &line)) {
             if (progress != nullptr && (line.number & 0xffff) == 0) progress->update(done + text.size() - rest.size());
-            if (comment(line.text)) continue;
-            if (blank(line.text)) {
+            const std::size_t first = first_content(line.text);
+            if (first == line.text.size()) {
                 if (part.pending_empty_line == 0) part.pending_empty_line = line.number;
                 continue;
             }
+            if (line.text[first] == '#') continue;
             part.data_seen = true;
             if (part.pending_empty_line != 0)
                 throw InputError(layout.path + ":" + std::to_string(part.pending_empty_line) +
@@ -253,11 +303,19 @@ Part read_part(const Layout& layout, std::string_view text, std::size_t first_li
 // Files this large are parsed in two halves at once: the numbers are most of the time.
 constexpr std::size_t parallel_bytes = std::size_t{1} << 22;
 
+// Rows per byte of the data's first 64 KiB (its lines, comments and all), for reserving.
+double rows_per_byte(std::string_view data) {
+    const std::string_view sample = data.substr(0, std::size_t{1} << 16);
+    const auto lines = static_cast<std::size_t>(std::count(sample.begin(), sample.end(), '\n'));
+    return static_cast<double>(std::max<std::size_t>(lines, 1)) / static_cast<double>(std::max<std::size_t>(sample.size(), 1));
+}
+
 }  // namespace
 
 Table read_text_table(const std::string& path, const TableRequest& request) {
-    std::string text = slurp(path, request);
-    std::string_view rest(text);
+    const Text file(path, request);
+    const std::string_view text = file.view();
+    std::string_view rest = text;
     if (rest.substr(0, 3) == "\xEF\xBB\xBF") rest.remove_prefix(3);  // UTF-8 BOM
     std::size_t line_number = 0;
 
@@ -285,15 +343,20 @@ Table read_text_table(const std::string& path, const TableRequest& request) {
     const std::size_t width = cells.size();
     const std::vector<int> index =
         resolve_columns(names, width, request, path + ":" + std::to_string(first.number));
-    const Layout layout{path, request, delimiter, width, header, index, first.text.size() + 1};
+    // Without a header the first line is data: the data start with it.
+    if (!header) {
+        rest = text.substr(static_cast<std::size_t>(first.text.data() - text.data()));
+        line_number = first.number - 1;
+    }
+    const Layout layout{path, request, delimiter, width, header, index, rows_per_byte(rest)};
+    auto rows_in = [&](std::string_view t) { return static_cast<std::size_t>(layout.rows_per_byte * t.size()) + 16; };
 
     Progress progress("parsing " + path, text.size());
     const std::size_t done = text.size() - rest.size();
-    Part head;
-    head.columns.resize(index.size());
-    if (!header) take(layout, first, cells, head);
-    // The rest in one stretch, or in two on two threads, split after a newline; the second
-    // stretch's lines are numbered on from the first's.
+    // The data in one stretch, or in two on two threads, split after a newline; the second
+    // stretch's lines are numbered on from the first's. The first stretch reserves room for
+    // all the rows, so the second's are appended without moving it.
+    const std::size_t all_rows = rows_in(rest);
     std::string_view second;
     if (rest.size() >= parallel_bytes && std::thread::hardware_concurrency() >= 2) {
         const std::size_t cut = rest.find('\n', rest.size() / 2);
@@ -303,15 +366,16 @@ Table read_text_table(const std::string& path, const TableRequest& request) {
         }
     }
     Part tail;
-    tail.columns.resize(index.size());
     std::thread worker;
     if (!second.empty()) {
-        const std::size_t second_first_line =
-            line_number + static_cast<std::size_t>(std::count(rest.begin(), rest.end(), '\n'));
-        // The line number by value: it goes out of scope before the thread reads it.
-        worker = std::thread([&, second_first_line] { tail = read_part(layout, second, second_first_line, nullptr, 0); });
+        // The first stretch by value: it changes before the thread reads it.
+        worker = std::thread([&, first_stretch = rest, line_number] {
+            const std::size_t second_first_line =
+                line_number + static_cast<std::size_t>(std::count(first_stretch.begin(), first_stretch.end(), '\n'));
+            tail = read_part(layout, second, second_first_line, rows_in(second), nullptr, 0);
+        });
     }
-    Part body = read_part(layout, rest, line_number, &progress, done);  // keeps its error: no throw
+    Part body = read_part(layout, rest, line_number, all_rows, &progress, done);  // keeps its error: no throw
     if (worker.joinable()) worker.join();
     // In file order: the first stretch's error; a blank line it ended on, once the second
     // has data; the second's error.
@@ -322,23 +386,19 @@ Table read_text_table(const std::string& path, const TableRequest& request) {
     if (tail.error) std::rethrow_exception(tail.error);
     progress.update(text.size());
 
-    // The stretches joined; the body alone (one stretch, a header) is moved, not copied.
-    auto join = [](auto& head_part, auto& body_part, auto& tail_part) {
-        if (head_part.empty() && tail_part.empty()) return std::move(body_part);
-        std::remove_reference_t<decltype(body_part)> all;
-        all.reserve(head_part.size() + body_part.size() + tail_part.size());
-        for (auto* p : {&head_part, &body_part, &tail_part}) {
-            all.insert(all.end(), p->begin(), p->end());
-            std::remove_reference_t<decltype(body_part)>().swap(*p);  // freed as it is copied
-        }
-        return all;
-    };
+    // The second stretch appended to the first, its rows numbered on.
     std::map<std::string, std::vector<double>> values;
-    std::vector<std::size_t> lines = join(head.lines, body.lines, tail.lines);
-    for (std::size_t c = 0; c < index.size(); ++c)
-        if (index[c] >= 0) values[request.columns[c].name] = join(head.columns[c], body.columns[c], tail.columns[c]);
-    const std::size_t rows = lines.size();
-    return Table(path, std::move(values), rows, std::move(lines));
+    for (std::size_t c = 0; c < index.size(); ++c) {
+        if (index[c] < 0) continue;
+        std::vector<double>& column = body.columns[c];
+        if (!tail.columns.empty()) {
+            column.insert(column.end(), tail.columns[c].begin(), tail.columns[c].end());
+            std::vector<double>().swap(tail.columns[c]);
+        }
+        values[request.columns[c].name] = std::move(column);
+    }
+    for (const LineRun& run : tail.lines) body.lines.push_back({body.rows + run.row, run.line});
+    return Table(path, std::move(values), body.rows + tail.rows, std::move(body.lines));
 }
 
 }  // namespace otf::cli

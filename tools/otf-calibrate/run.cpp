@@ -351,10 +351,9 @@ cli::Report run_active(const cli::Args& args) {
     fit_options.insert(fit_options.end(), {"sample-rate-hz", "radius-um", "temperature-c", "units", "camera-exposure-s"});
     const cli::Args fit_args(fit_argv, fit_options, {});
     const std::size_t n = x_um.size();
-    std::vector<std::size_t> rows(n);
-    for (std::size_t i = 0; i < n; ++i) rows[i] = i + 1;
+    // Sample i is called "line" i + 1 in messages: one run from row 0.
     const cli::Table table("the recorded trace", {{"x_um", std::move(x_um)}, {"stage_um", std::move(stage_x_um)}}, n,
-                           std::move(rows));
+                           {{0, 1}});
     return calibrate_table(fit_args, table, "the recorded trace", true);
 }
 
