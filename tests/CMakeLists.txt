@@ -903,6 +903,11 @@ foreach(experiment experiment1 experiment2 experiment3)
            COMMAND ${OTF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/sim_json.py ${SIM} ${experiment} --trials 1)
   set_tests_properties(tools.sim_json_${experiment} PROPERTIES LABELS tools)
 endforeach()
+# The tools' number reader against strtod, bit for bit.
+add_executable(test_parse_decimal tools/test_parse_decimal.cpp)
+target_link_libraries(test_parse_decimal PRIVATE otf_cli PkgConfig::CHECK Threads::Threads m)
+add_test(NAME tools.test_parse_decimal COMMAND test_parse_decimal)
+set_tests_properties(tools.test_parse_decimal PROPERTIES LABELS tools)
 # Experiment III's measures against the specimen as it is (tools/sim/experiments.hpp).
 add_executable(test_sim_experiments tools/test_sim_experiments.cpp)
 target_link_libraries(test_sim_experiments PRIVATE otf_sim PkgConfig::CHECK Threads::Threads m)

@@ -29,9 +29,17 @@ namespace {
 
 constexpr std::size_t max_line_bytes = std::size_t{1} << 20;
 
+// The newlines in `text`, by memchr: vectorised in the C library, where std::count is not.
+std::size_t newlines(std::string_view text) {
+    std::size_t n = 0;
+    const char* const end = text.data() + text.size();
+    for (const char* p = text.data(); (p = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)))) != nullptr; ++p) ++n;
+    return n;
+}
+
 // The error for a NUL byte at `at` in `text` (binary data, /dev/zero, UTF-16), with its line.
 InputError nul_error(const std::string& path, std::string_view text, std::size_t at) {
-    const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + at, '\n'));
+    const std::size_t line = 1 + newlines(text.substr(0, at));
     const bool utf16 = text.size() >= 2 && ((text[0] == '\xff' && text[1] == '\xfe') || (text[0] == '\xfe' && text[1] == '\xff'));
     return InputError(path + ":" + std::to_string(line) +
                       (utf16 ? ": the file is UTF-16 text; save it as UTF-8"
@@ -138,12 +146,13 @@ std::string_view trim_spaces(std::string_view cell) {
     return cell.substr(first, last - first);
 }
 
-std::string_view trim(std::string_view cell) {
-    cell = trim_spaces(cell);
+std::string_view unquote(std::string_view cell) {
     if (cell.size() >= 2 && (cell.front() == '"' || cell.front() == '\'') && cell.back() == cell.front())
         cell = cell.substr(1, cell.size() - 2);
     return cell;
 }
+
+std::string_view trim(std::string_view cell) { return unquote(trim_spaces(cell)); }
 
 // Splits into cells (views into line); delimiter 0 = runs of whitespace.
 void split(std::string_view line, char delimiter, std::vector<std::string_view>& cells) {
@@ -237,15 +246,16 @@ void take(const Layout& layout, const Line& line, std::vector<std::string_view>&
     // the line: the line is the cell, as split would find it, without its bookkeeping.
     const std::string_view inner = trim_spaces(line.text);
     const bool one_cell = layout.width == 1 && std::none_of(inner.begin(), inner.end(), space);
-    if (one_cell) cells.assign(1, trim(inner));
-    else split(line.text, layout.delimiter, cells);
+    const std::string_view only = one_cell ? unquote(inner) : std::string_view();
+    if (!one_cell) split(line.text, layout.delimiter, cells);
+    const std::size_t count = one_cell ? 1 : cells.size();
     auto where = [&] { return layout.path + ":" + std::to_string(line.number); };
-    if (cells.size() != layout.width)
-        throw InputError(where() + ": " + std::to_string(cells.size()) + " field" + (cells.size() == 1 ? "" : "s") +
+    if (count != layout.width)
+        throw InputError(where() + ": " + std::to_string(count) + " field" + (count == 1 ? "" : "s") +
                          "; the " + (layout.header ? "header has " : "first row has ") + std::to_string(layout.width));
     for (std::size_t c = 0; c < layout.index.size(); ++c) {
         if (layout.index[c] < 0) continue;
-        const std::string_view cell = cells[static_cast<std::size_t>(layout.index[c])];
+        const std::string_view cell = one_cell ? only : cells[static_cast<std::size_t>(layout.index[c])];
         double value = std::nan("");
         if (cell.empty()) {
             if (!layout.request.columns[c].empty_is_nan)
@@ -306,8 +316,8 @@ constexpr std::size_t parallel_bytes = std::size_t{1} << 22;
 // Rows per byte of the data's first 64 KiB (its lines, comments and all), for reserving.
 double rows_per_byte(std::string_view data) {
     const std::string_view sample = data.substr(0, std::size_t{1} << 16);
-    const auto lines = static_cast<std::size_t>(std::count(sample.begin(), sample.end(), '\n'));
-    return static_cast<double>(std::max<std::size_t>(lines, 1)) / static_cast<double>(std::max<std::size_t>(sample.size(), 1));
+    return static_cast<double>(std::max<std::size_t>(newlines(sample), 1)) /
+           static_cast<double>(std::max<std::size_t>(sample.size(), 1));
 }
 
 }  // namespace
@@ -349,7 +359,8 @@ Table read_text_table(const std::string& path, const TableRequest& request) {
         line_number = first.number - 1;
     }
     const Layout layout{path, request, delimiter, width, header, index, rows_per_byte(rest)};
-    auto rows_in = [&](std::string_view t) { return static_cast<std::size_t>(layout.rows_per_byte * t.size()) + 16; };
+    // An eighth more than the first lines' rate: later lines may be shorter (a sign, fewer digits).
+    auto rows_in = [&](std::string_view t) { return static_cast<std::size_t>(1.125 * layout.rows_per_byte * t.size()) + 16; };
 
     Progress progress("parsing " + path, text.size());
     const std::size_t done = text.size() - rest.size();
@@ -370,8 +381,7 @@ Table read_text_table(const std::string& path, const TableRequest& request) {
     if (!second.empty()) {
         // The first stretch by value: it changes before the thread reads it.
         worker = std::thread([&, first_stretch = rest, line_number] {
-            const std::size_t second_first_line =
-                line_number + static_cast<std::size_t>(std::count(first_stretch.begin(), first_stretch.end(), '\n'));
+            const std::size_t second_first_line = line_number + newlines(first_stretch);
             tail = read_part(layout, second, second_first_line, rows_in(second), nullptr, 0);
         });
     }
