@@ -240,22 +240,37 @@ bool next_line(std::string_view& rest, std::size_t& line_number, const std::stri
     return true;
 }
 
+// The row's place in `part`: a new run unless it is on the line after the previous row's.
+void count_row(const Line& line, Part& part) {
+    if (part.lines.empty() || part.lines.back().line + (part.rows - part.lines.back().row) != line.number)
+        part.lines.push_back({part.rows, line.number});
+    ++part.rows;
+}
+
 // One data row into `part`, or the error that names its line, column and field.
 void take(const Layout& layout, const Line& line, std::vector<std::string_view>& cells, Part& part) {
-    // One column (so no delimiter but white space was found) and no white space inside
-    // the line: the line is the cell, as split would find it, without its bookkeeping.
-    const std::string_view inner = trim_spaces(line.text);
-    const bool one_cell = layout.width == 1 && std::none_of(inner.begin(), inner.end(), space);
-    const std::string_view only = one_cell ? unquote(inner) : std::string_view();
-    if (!one_cell) split(line.text, layout.delimiter, cells);
-    const std::size_t count = one_cell ? 1 : cells.size();
+    // One column (so the delimiter is white space): a line that reads as a number is the
+    // cell split would find (a number has no white space inside), without its bookkeeping.
+    // Any other line goes the long way below, for its message.
+    if (layout.width == 1) {
+        const std::string_view cell = unquote(trim_spaces(line.text));
+        double value;
+        std::string reason;
+        if (!cell.empty() && parse_decimal(cell.data(), cell.data() + cell.size(), &value, &reason)) {
+            for (std::size_t c = 0; c < layout.index.size(); ++c)
+                if (layout.index[c] >= 0) part.columns[c].push_back(value);
+            count_row(line, part);
+            return;
+        }
+    }
+    split(line.text, layout.delimiter, cells);
     auto where = [&] { return layout.path + ":" + std::to_string(line.number); };
-    if (count != layout.width)
-        throw InputError(where() + ": " + std::to_string(count) + " field" + (count == 1 ? "" : "s") +
+    if (cells.size() != layout.width)
+        throw InputError(where() + ": " + std::to_string(cells.size()) + " field" + (cells.size() == 1 ? "" : "s") +
                          "; the " + (layout.header ? "header has " : "first row has ") + std::to_string(layout.width));
     for (std::size_t c = 0; c < layout.index.size(); ++c) {
         if (layout.index[c] < 0) continue;
-        const std::string_view cell = one_cell ? only : cells[static_cast<std::size_t>(layout.index[c])];
+        const std::string_view cell = cells[static_cast<std::size_t>(layout.index[c])];
         double value = std::nan("");
         if (cell.empty()) {
             if (!layout.request.columns[c].empty_is_nan)
@@ -269,10 +284,7 @@ void take(const Layout& layout, const Line& line, std::vector<std::string_view>&
         }
         part.columns[c].push_back(value);
     }
-    // A new run unless this row is on the line after the previous row's.
-    if (part.lines.empty() || part.lines.back().line + (part.rows - part.lines.back().row) != line.number)
-        part.lines.push_back({part.rows, line.number});
-    ++part.rows;
+    count_row(line, part);
 }
 
 // The lines of `text`, the first of them numbered first_line + 1, as data rows: comments
