@@ -11,10 +11,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <exception>
-#include <memory>
 #include <string_view>
 #include <system_error>
 #include <thread>
@@ -48,9 +46,10 @@ InputError nul_error(const std::string& path, std::string_view text, std::size_t
 
 // The file's bytes, refused past the size limit or with a NUL byte. A regular file is
 // mapped: its page-cache pages are read where they lie, with no copy and no zeroed pages
-// of our own (a third of the time of a 10^6-row file when it was read into a string). A
-// stream (a pipe, /dev/zero) is read in chunks, each checked, so an endless one ends
-// within one chunk.
+// of our own (3.4 ms CPU for a 13 MB file, where reading it into memory takes 24 ms on
+// this VM). As with any mapped file, one that another program cuts short while it is read
+// ends the tool with SIGBUS. A stream (a pipe, /dev/zero) is read in chunks, each checked,
+// so an endless one ends within one chunk.
 class Text {
 public:
     Text(const std::string& path, const TableRequest& request) {
