@@ -1,6 +1,7 @@
 // The tools' number reader (cli::parse_decimal) gives the correctly rounded double that
 // glibc's strtod gives, bit for bit, on decimals of every shape its fast path takes and
-// those it leaves to the full reading: up to 41 digits, leading zeros, signs, exponents.
+// those it leaves to the full reading: up to 41 digits, leading zeros, signs, exponents;
+// and refuses any other byte among the digits.
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -46,6 +47,23 @@ START_TEST(the_edges_of_the_fast_path_read_as_strtod_reads_them) {
 }
 END_TEST
 
+// Every byte but a digit, a point, an exponent's e and a sign, inside or after runs of
+// digits that the reader takes eight at a time, makes the text not a number.
+START_TEST(any_other_byte_among_digits_is_refused) {
+    for (int c = 1; c < 256; ++c) {
+        if (std::strchr("0123456789.eE+-", c) != nullptr) continue;
+        for (const char* pattern : {"1234@5678", "12345678@9", "7@", "123456789012345@"}) {
+            std::string text = pattern;
+            text[text.find('@')] = static_cast<char>(c);
+            double value = 0;
+            std::string reason;
+            ck_assert_msg(!otf::cli::parse_decimal(text.data(), text.data() + text.size(), &value, &reason),
+                          "byte %d in '%s' read as %.17g", c, pattern, value);
+        }
+    }
+}
+END_TEST
+
 START_TEST(random_decimals_read_as_strtod_reads_them) {
     std::mt19937_64 random(13);
     auto pick = [&](int n) { return static_cast<int>(random() % static_cast<std::uint64_t>(n)); };
@@ -72,6 +90,7 @@ int main() {
     Suite* suite = suite_create("parse_decimal");
     TCase* tc = tcase_create("strtod");
     tcase_add_test(tc, the_edges_of_the_fast_path_read_as_strtod_reads_them);
+    tcase_add_test(tc, any_other_byte_among_digits_is_refused);
     tcase_add_test(tc, random_decimals_read_as_strtod_reads_them);
     suite_add_tcase(suite, tc);
     SRunner* runner = srunner_create(suite);
