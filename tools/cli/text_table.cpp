@@ -390,7 +390,8 @@ Table read_text_table(const std::string& path, const TableRequest& request) {
     Part tail;
     std::thread worker;
     if (!second.empty()) {
-        // The first stretch by value: it changes before the thread reads it.
+        // The thread numbers its lines on from the first stretch's itself, so that this
+        // one starts parsing at once.
         worker = std::thread([&, first_stretch = rest, line_number] {
             const std::size_t second_first_line = line_number + newlines(first_stretch);
             tail = read_part(layout, second, second_first_line, rows_in(second), nullptr, 0);
