@@ -4,6 +4,7 @@
 // comma, tab and semicolon on the first line that is not a comment, or else runs of
 // whitespace.
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -13,6 +14,7 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <memory>
 #include <string_view>
 #include <system_error>
 #include <thread>
@@ -44,12 +46,46 @@ InputError nul_error(const std::string& path, std::string_view text, std::size_t
                              : ": a NUL byte: this is binary data, not a text table"));
 }
 
+// A mapped file that another program cuts short while it is read raises SIGBUS at the
+// first page past its new end. While a file is mapped, that signal ends the tool as bad
+// input does (exit 3), with a message naming the file, not with a crash. Only
+// async-signal-safe calls in the handler; the path is copied when the file is mapped.
+class TruncationGuard {
+public:
+    explicit TruncationGuard(const std::string& path) {
+        const std::size_t n = std::min(path.size(), sizeof path_ - 1);
+        std::memcpy(path_, path.data(), n);
+        path_[n] = '\0';
+        struct sigaction action {};
+        action.sa_handler = on_sigbus;
+        sigemptyset(&action.sa_mask);
+        ::sigaction(SIGBUS, &action, &previous_);
+    }
+    ~TruncationGuard() { ::sigaction(SIGBUS, &previous_, nullptr); }
+    TruncationGuard(const TruncationGuard&) = delete;
+    TruncationGuard& operator=(const TruncationGuard&) = delete;
+
+private:
+    static void say(const char* text) {
+        if (::write(STDERR_FILENO, text, std::strlen(text)) < 0) return;  // nothing else to do
+    }
+    static void on_sigbus(int) {
+        say(program_invocation_short_name);
+        say(": ");
+        say(path_);
+        say(": the file became shorter while it was read (is another program still writing it?)\n");
+        ::_exit(exit_bad_input);
+    }
+    static char path_[1024];
+    struct sigaction previous_ {};
+};
+char TruncationGuard::path_[1024];
+
 // The file's bytes, refused past the size limit or with a NUL byte. A regular file is
 // mapped: its page-cache pages are read where they lie, with no copy and no zeroed pages
 // of our own (3.4 ms CPU for a 13 MB file, where reading it into memory takes 24 ms on
-// this VM). As with any mapped file, one that another program cuts short while it is read
-// ends the tool with SIGBUS. A stream (a pipe, /dev/zero) is read in chunks, each checked,
-// so an endless one ends within one chunk.
+// this VM), under a TruncationGuard. A stream (a pipe, /dev/zero) is read in chunks, each
+// checked, so an endless one ends within one chunk.
 class Text {
 public:
     Text(const std::string& path, const TableRequest& request) {
@@ -71,6 +107,7 @@ public:
             // MAP_POPULATE: the pages mapped in one call, not one fault each.
             void* map = ::mmap(nullptr, static_cast<std::size_t>(size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
             if (map != MAP_FAILED) {
+                guard_ = std::make_unique<TruncationGuard>(path);
                 map_ = map;
                 size_ = static_cast<std::size_t>(size);
                 const std::string_view all = view();
@@ -114,7 +151,9 @@ private:
     void release() {
         if (map_ != nullptr) ::munmap(map_, size_);
         map_ = nullptr;
+        guard_.reset();
     }
+    std::unique_ptr<TruncationGuard> guard_;
     void* map_ = nullptr;
     std::size_t size_ = 0;
     std::string owned_;
