@@ -73,6 +73,12 @@ add_library(otforce::otforce ALIAS otforce)
 # for the fuzzer made fuzz_vision run at 10 inputs/s (57 % of the time in
 # __sanitizer_cov_trace_*cmp) and guides nothing that depends on the input's structure.
 # Without it: 33 inputs/s. Edge coverage and the sanitizers stay on.
+# The segmentation's pixel loops (detect.cpp: the screen, the 3 x 3 sums) are plain loops
+# over a row. GCC's -O2 cost model vectorizes only loops that need no scalar remainder, so
+# they ran one pixel at a time; with the dynamic model the screen takes a third of the time.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_property(SOURCE src/vision/detect.cpp APPEND PROPERTY COMPILE_OPTIONS "-fvect-cost-model=dynamic")
+endif()
 if(OTF_FUZZ)
   set_source_files_properties(src/vision/fit.cpp src/vision/model.cpp PROPERTIES
     COMPILE_OPTIONS "-fno-sanitize-coverage=trace-cmp")

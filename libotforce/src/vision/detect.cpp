@@ -7,6 +7,7 @@
 #include <numeric>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <unordered_map>
 
 #include <opencv2/imgproc.hpp>
@@ -162,56 +163,165 @@ struct Segmentation {
     double raw_sd;      // a full-resolution pixel's noise s.d.
 };
 
-// The working copy of a frame: full resolution for small spheres, else 2 x 2 means (half the
-// noise at a quarter of the cost). `scale` full-resolution pixels per working pixel.
-void working_copy(const FrameView& frame, int scale, cv::Mat& out) {
-    if (scale == 2) return half_resolution(frame, out);
-    const int type = frame.pixel_format == OTF_PIXEL_GRAY8 ? CV_8UC1 : CV_16UC1;
-    cv::Mat(frame.height, frame.width, type, const_cast<void*>(frame.pixels), frame.stride_bytes)
-        .convertTo(out, CV_32F);
+// A working image's pixels, read in place: the frame's own integers at full resolution, or
+// floats (2 x 2 means) at half resolution.
+template <class T>
+struct Plane {
+    const unsigned char* data;
+    std::size_t stride_bytes;
+    int cols, rows;
+    const T* row(int r) const { return reinterpret_cast<const T*>(data + static_cast<std::size_t>(r) * stride_bytes); }
+};
+
+// The sum of a pixel's 3 x 3 block: exact in 32-bit integers for integer pixels (at most
+// 9 x 65535), in floats at half resolution.
+template <class T>
+using BlockSum = std::conditional_t<std::is_integral_v<T>, std::int32_t, float>;
+
+// The 3 x 3 sums of row r's columns [c0, c1), the border replicated; `column` is scratch.
+// The one routine for the screen and the segmentation, so both see the same values.
+template <class T>
+void block_sums(const Plane<T>& p, int r, int c0, int c1, std::vector<BlockSum<T>>& column, BlockSum<T>* out) {
+    const T *up = p.row(std::max(r - 1, 0)), *mid = p.row(r), *down = p.row(std::min(r + 1, p.rows - 1));
+    const int lo = std::max(c0 - 1, 0), hi = std::min(c1 + 1, p.cols);  // columns read
+    column.resize(static_cast<std::size_t>(c1 - c0 + 2));
+    BlockSum<T>* v = column.data() + 1 - c0;  // v[c] is column c's sum of three rows
+    for (int c = lo; c < hi; ++c) v[c] = BlockSum<T>(up[c]) + BlockSum<T>(mid[c]) + BlockSum<T>(down[c]);
+    if (c0 == 0) v[-1] = v[0];
+    if (c1 == p.cols) v[c1] = v[c1 - 1];
+    for (int c = c0; c < c1; ++c) out[c - c0] = v[c - 1] + v[c] + v[c + 1];
 }
 
-// A local background: in blocks of `block` px, a low quantile (the 30th; the 70th for dark
+// A 3 x 3 sum as the block's mean, in floats (the smoothing: noise / 3).
+template <class S>
+inline float block_mean(S sum) {
+    return static_cast<float>(sum) / 9.0f;
+}
+
+// The local background: in blocks of `block` px, a low quantile (the 30th; the 70th for dark
 // spheres, the median for rings) of the pixels, so spheres covering even half a block do not
-// raise it, bilinearly interpolated between the blocks' centres.
-void local_background(const cv::Mat& image, int block, double quantile, cv::Mat& background) {
-    const int bx = std::max(1, (image.cols + block - 1) / block), by = std::max(1, (image.rows + block - 1) / block);
-    cv::Mat levels(by, bx, CV_32F);
-    std::vector<float> values;
-    for (int j = 0; j < by; ++j)
-        for (int i = 0; i < bx; ++i) {
-            const cv::Rect r = cv::Rect(i * block, j * block, block, block) & cv::Rect(0, 0, image.cols, image.rows);
-            values.clear();
-            const int step = sample_step(r.width, r.height);
-            for (int y = r.y; y < r.y + r.height; y += step) {
-                const float* row = image.ptr<float>(y);
-                for (int x = r.x; x < r.x + r.width; x += step) values.push_back(row[x]);
+// raise it, bilinearly interpolated between the blocks' centres (OpenCV's INTER_LINEAR
+// geometry: level i is centred at (i + 0.5) of the image's width over the levels' count).
+// It is evaluated only where it is read: the windows the screen selects, and the noise
+// estimate's samples.
+class Background {
+public:
+    template <class T>
+    void build(const Plane<T>& image, int block, double quantile) {
+        const int bx = std::max(1, (image.cols + block - 1) / block), by = std::max(1, (image.rows + block - 1) / block);
+        levels_.create(by, bx, CV_32F);
+        std::vector<float> values;
+        for (int j = 0; j < by; ++j)
+            for (int i = 0; i < bx; ++i) {
+                const cv::Rect r = cv::Rect(i * block, j * block, block, block) & cv::Rect(0, 0, image.cols, image.rows);
+                values.clear();
+                const int step = sample_step(r.width, r.height);
+                for (int y = r.y; y < r.y + r.height; y += step) {
+                    const T* row = image.row(y);
+                    for (int x = r.x; x < r.x + r.width; x += step) values.push_back(static_cast<float>(row[x]));
+                }
+                auto at = values.begin() + static_cast<std::ptrdiff_t>(quantile * (values.size() - 1));
+                std::nth_element(values.begin(), at, values.end());
+                levels_.at<float>(j, i) = *at;
             }
-            auto at = values.begin() + static_cast<std::ptrdiff_t>(quantile * (values.size() - 1));
-            std::nth_element(values.begin(), at, values.end());
-            levels.at<float>(j, i) = *at;
+        axis(image.cols, bx, x_);
+        axis(image.rows, by, y_);
+        x_weight_.resize(x_.size());
+        span_end_.assign(static_cast<std::size_t>(bx), 0);
+        for (std::size_t c = 0; c < x_.size(); ++c) {
+            x_weight_[c] = x_[c].weight;
+            span_end_[static_cast<std::size_t>(x_[c].first)] = static_cast<int>(c) + 1;
         }
-    if (bx == 1 && by == 1) {
-        background.create(image.size(), CV_32F);
-        background.setTo(cv::Scalar(levels.at<float>(0, 0)));
-        return;
+        level_row_.resize(static_cast<std::size_t>(bx));
     }
-    cv::resize(levels, background, image.size(), 0, 0, cv::INTER_LINEAR);
-}
+    // Columns [c0, c1) of row r.
+    void row(int r, int c0, int c1, float* out) {
+        const Node& ny = y_[static_cast<std::size_t>(r)];
+        const float* l0 = levels_.ptr<float>(ny.first);
+        const float* l1 = levels_.ptr<float>(ny.second);
+        for (int i = 0; i < levels_.cols; ++i) level_row_[i] = l0[i] * (1.0f - ny.weight) + l1[i] * ny.weight;
+        // Along the row in spans between the same two levels (a loop the compiler vectorizes).
+        for (int c = c0; c < c1;) {
+            const Node& nx = x_[static_cast<std::size_t>(c)];
+            const int end = std::min(c1, span_end_[static_cast<std::size_t>(nx.first)]);
+            const float a = level_row_[nx.first], b = level_row_[nx.second];
+            const float* weight = x_weight_.data();
+            for (; c < end; ++c) out[c - c0] = a * (1.0f - weight[c]) + b * weight[c];
+        }
+    }
+    float at(int c, int r) {
+        float v;
+        row(r, c, c + 1, &v);
+        return v;
+    }
+    // The least and largest level any pixel of `rect` interpolates: bounds of the
+    // background there (each value is a weighted mean of such levels).
+    std::pair<float, float> range(const cv::Rect& rect) const {
+        const int i0 = x_[rect.x].first, i1 = x_[rect.x + rect.width - 1].second;
+        const int j0 = y_[rect.y].first, j1 = y_[rect.y + rect.height - 1].second;
+        float lo = levels_.at<float>(j0, i0), hi = lo;
+        for (int j = j0; j <= j1; ++j)
+            for (int i = i0; i <= i1; ++i) lo = std::min(lo, levels_.at<float>(j, i)), hi = std::max(hi, levels_.at<float>(j, i));
+        return {lo, hi};
+    }
+    // The mean over the image: the interpolation is separable, so each level weighs the
+    // mean of its weights along x times that along y.
+    double mean() const {
+        const std::vector<double> wx = mean_weights(x_, levels_.cols), wy = mean_weights(y_, levels_.rows);
+        double sum = 0;
+        for (int j = 0; j < levels_.rows; ++j)
+            for (int i = 0; i < levels_.cols; ++i) sum += wy[j] * wx[i] * levels_.at<float>(j, i);
+        return sum;
+    }
 
-// The noise s.d. of an image less its background (`background` empty: none): from
+private:
+    struct Node {
+        int first, second;  // the levels either side
+        float weight;       // of the second
+    };
+    static void axis(int pixels, int levels, std::vector<Node>& nodes) {
+        nodes.resize(static_cast<std::size_t>(pixels));
+        const double step = static_cast<double>(levels) / pixels;
+        for (int p = 0; p < pixels; ++p) {
+            const double f = (p + 0.5) * step - 0.5;
+            int i = static_cast<int>(std::floor(f));
+            double a = f - i;
+            if (i < 0) i = 0, a = 0;
+            if (i >= levels - 1) i = levels - 1, a = 0;
+            nodes[static_cast<std::size_t>(p)] = {i, std::min(i + 1, levels - 1), static_cast<float>(a)};
+        }
+    }
+    static std::vector<double> mean_weights(const std::vector<Node>& nodes, int levels) {
+        std::vector<double> w(static_cast<std::size_t>(levels), 0.0);
+        for (const Node& n : nodes) {
+            w[n.first] += (1.0 - n.weight) / nodes.size();
+            w[n.second] += static_cast<double>(n.weight) / nodes.size();
+        }
+        return w;
+    }
+    cv::Mat levels_;
+    std::vector<Node> x_, y_;
+    std::vector<float> x_weight_;  // x_'s weights, contiguous
+    std::vector<int> span_end_;    // per level: one past the last column whose first level it is
+    std::vector<float> level_row_;
+};
+
+// The noise s.d. of an image less its background (`background` null: none): from
 // neighbouring pixels' differences (which spheres barely touch), trimmed, so that quantised
 // low-noise data (an 8-bit frame whose median absolute deviation is 0 or 1 level) gives its
 // real s.d., and never below the quantisation floor of the raw pixels, 1/sqrt(12) of a
-// level, scaled to the working copy. Only the sampled pairs are flattened.
-double noise_sd(const cv::Mat& image, const cv::Mat& background, int scale) {
+// level, scaled to the working copy. Only the sampled pairs are read.
+template <class T>
+double noise_sd(const Plane<T>& image, Background* background, int scale) {
     std::vector<float> d;
     const int step = sample_step(image.cols, image.rows);
+    float level[2] = {0.0f, 0.0f};
     for (int y = 0; y < image.rows; y += step) {
-        const float* row = image.ptr<float>(y);
-        const float* level = background.empty() ? nullptr : background.ptr<float>(y);
-        for (int x = 0; x + 1 < image.cols; x += step)
-            d.push_back(std::fabs(row[x + 1] - row[x] - (level != nullptr ? level[x + 1] - level[x] : 0.0f)));
+        const T* row = image.row(y);
+        for (int x = 0; x + 1 < image.cols; x += step) {
+            if (background != nullptr) background->row(y, x, x + 2, level);
+            d.push_back(std::fabs(static_cast<float>(row[x + 1]) - static_cast<float>(row[x]) - (level[1] - level[0])));
+        }
     }
     if (d.empty()) return 1.0 / std::sqrt(12.0) / scale;
     auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
@@ -316,9 +426,7 @@ double median_sigma(const std::vector<std::pair<int, GroupFit>>& fits) {
 // Which contrast a frame shows (OTF_CONTRAST_AUTO): from the extremes of the smoothed
 // frame about its level, in noise s.d. Both polarities beyond 8 s.d., the weaker at
 // least a third of the stronger: rings; otherwise the stronger polarity.
-int contrast_of(const cv::Mat& smooth, double level, double smooth_sd) {
-    double lo = 0, hi = 0;
-    cv::minMaxLoc(smooth, &lo, &hi);
+int contrast_of(double hi, double lo, double level, double smooth_sd) {
     const double bright = (hi - level) / smooth_sd, dark = (level - lo) / smooth_sd;
     if (std::min(bright, dark) >= std::max(8.0, std::max(bright, dark) / 3.0)) return OTF_CONTRAST_RING;
     return bright >= dark ? OTF_CONTRAST_BRIGHT : OTF_CONTRAST_DARK;
@@ -336,67 +444,70 @@ int contrast_of(const cv::Mat& smooth, double level, double smooth_sd) {
 // Only a pixel beyond one of its four nearest neighbours by the least limit can be one
 // (more than half of the 3 x 3 block lies at or beyond the median, so one of the four
 // does), so the frame is screened in its own integer type and the median is taken only
-// where the screen passes: no float copies unless a pixel changes. On a large frame the
-// screen is first OpenCV's morphological gradient over the 4-neighbourhood (its dilation
-// less its erosion, which include the pixel itself): v - lo > s or hi - v > s implies
-// hi - lo > s, so it passes every pixel the exact screen, applied next, passes. A small
-// frame (a 64 x 64 region of interest at 1 kHz) is screened exactly at once: there the
-// filter's set-up would cost more than the pixels.
+// where the screen passes: no float copies unless a pixel changes. The screen is one pass
+// of row loops that the compiler vectorizes (OpenCV's morphological gradient and a
+// comparison took three passes and twice the time).
 // Returns the frame to detect on: `frame` itself, or its cleaned copy in w.cleaned.
 template <class T>
 FrameView without_impulses(const FrameView& frame, double noise_sd, double background, Workspace& w) {
     const int width = frame.width, height = frame.height;
     const double least = std::max(5.0 * noise_sd, 1.0);
-    const int screen = static_cast<int>(std::floor(least));  // v - n > least, for integers
+    // v - n > least, for integers; no difference of T exceeds T's largest value.
+    const T screen = static_cast<T>(std::min<double>(std::floor(least), std::numeric_limits<T>::max()));
     auto row = [&](int r) {
         return reinterpret_cast<const T*>(static_cast<const unsigned char*>(frame.pixels) +
                                           static_cast<std::size_t>(r) * frame.stride_bytes);
     };
     std::vector<cv::Point>& candidates = w.candidates;
     candidates.clear();
-    // The exact screen of pixel c of row r, whose neighbouring rows are up and down.
-    auto screen_at = [width, screen, &candidates](int c, int r, const T* up, const T* mid, const T* down) {
-        const int v = mid[c], left = mid[std::max(c - 1, 0)], right = mid[std::min(c + 1, width - 1)];
-        const int lo = std::min(std::min(left, right), std::min<int>(up[c], down[c]));
-        const int hi = std::max(std::max(left, right), std::max<int>(up[c], down[c]));
-        if (v - lo > screen || hi - v > screen) candidates.emplace_back(c, r);
+    // Whether pixel c, whose neighbours are at l and r of its row, passes the screen.
+    auto passes = [screen](const T* up, const T* mid, const T* down, int c, int l, int r) {
+        const T v = mid[c];
+        const T lo = std::min(std::min(mid[l], mid[r]), std::min(up[c], down[c]));
+        const T hi = std::max(std::max(mid[l], mid[r]), std::max(up[c], down[c]));
+        const T below = v > lo ? static_cast<T>(v - lo) : T(0), above = hi > v ? static_cast<T>(hi - v) : T(0);
+        return (below > screen) | (above > screen);
     };
-    const cv::Mat raw(height, width, cv::DataType<T>::type, const_cast<void*>(frame.pixels), frame.stride_bytes);
-    if (raw.total() <= 256 * 256) {
-        for (int r = 0; r < height; ++r) {
-            const T *up = row(std::max(r - 1, 0)), *mid = row(r), *down = row(std::min(r + 1, height - 1));
-            for (int c = 0; c < width; ++c) screen_at(c, r, up, mid, down);
-        }
-    } else {
-        static const cv::Mat cross = cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(3, 3));
-        cv::morphologyEx(raw, w.gradient, cv::MORPH_GRADIENT, cross, cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
-        cv::compare(w.gradient, cv::Scalar(screen), w.screened, cv::CMP_GT);
-        for (int r = 0; r < height; ++r) {
-            const unsigned char* passed = w.screened.ptr<unsigned char>(r);
-            const T *up = row(std::max(r - 1, 0)), *mid = row(r), *down = row(std::min(r + 1, height - 1));
-            for (int c = 0; c < width; ++c) {
-                // Most of a frame fails the screen: eight pixels at a time (cv::findNonZero
-                // tests them one by one).
-                std::uint64_t eight = 0;
-                if (c + 8 <= width && (std::memcpy(&eight, passed + c, 8), eight == 0)) {
-                    c += 7;
-                    continue;
-                }
-                if (passed[c] != 0) screen_at(c, r, up, mid, down);
+    w.screened.resize(static_cast<std::size_t>(width));
+    unsigned char* const passed = w.screened.data();  // held here: its stores may alias anything
+    for (int r = 0; r < height; ++r) {
+        const T *up = row(std::max(r - 1, 0)), *mid = row(r), *down = row(std::min(r + 1, height - 1));
+        // The border replicated: the first and last columns are their own neighbours.
+        passed[0] = passes(up, mid, down, 0, 0, std::min(1, width - 1));
+        for (int c = 1; c + 1 < width; ++c) passed[c] = passes(up, mid, down, c, c - 1, c + 1);
+        if (width > 1) passed[width - 1] = passes(up, mid, down, width - 1, width - 2, width - 1);
+        for (int c = 0; c < width; ++c) {
+            // Most of a frame fails the screen: eight pixels at a time.
+            std::uint64_t eight = 0;
+            if (c + 8 <= width && (std::memcpy(&eight, passed + c, 8), eight == 0)) {
+                c += 7;
+                continue;
             }
+            if (passed[c] != 0) candidates.emplace_back(c, r);
         }
     }
     auto& changes = w.changes;
     changes.clear();
     for (const cv::Point& p : candidates) {
         std::array<int, 9> block;
-        for (int dy = -1, k = 0; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx, ++k)
-                block[k] = row(std::clamp(p.y + dy, 0, height - 1))[std::clamp(p.x + dx, 0, width - 1)];
+        const int left = std::max(p.x - 1, 0), right = std::min(p.x + 1, width - 1);
+        for (int dy = -1, k = 0; dy <= 1; ++dy, k += 3) {
+            const T* line = row(std::clamp(p.y + dy, 0, height - 1));
+            block[k] = line[left], block[k + 1] = line[p.x], block[k + 2] = line[right];
+        }
         const int v = block[4];
         // The second brightest and second darkest of the eight neighbours: an impulse stands
         // beyond one of them by its limit, which is at least `least` (a bead's edge, the
-        // common candidate, does not).
+        // common candidate, does not). First without branches: beyond the second brightest
+        // by more than `screen` (for integers, more than `least`) is at most one neighbour
+        // within `screen` below the pixel or above it; most candidates (a bright bead's
+        // pixels, in its shot noise) have several either way.
+        int near_below = 0, near_above = 0;
+        for (int k = 0; k < 9; ++k) {
+            near_below += v - block[k] <= screen;
+            near_above += block[k] - v <= screen;
+        }
+        if (near_below > 2 && near_above > 2) continue;  // the pixel itself counts once in each
         int high = INT_MIN, second_high = INT_MIN, low = INT_MAX, second_low = INT_MAX;
         for (int k = 0; k < 9; ++k) {
             if (k == 4) continue;
@@ -419,63 +530,197 @@ FrameView without_impulses(const FrameView& frame, double noise_sd, double backg
         changes.emplace_back(p, static_cast<std::uint16_t>(median));
     }
     if (changes.empty()) return frame;
-    raw.copyTo(w.cleaned);
+    cv::Mat(height, width, cv::DataType<T>::type, const_cast<void*>(frame.pixels), frame.stride_bytes).copyTo(w.cleaned);
     for (const auto& [p, median] : changes) w.cleaned.at<T>(p) = static_cast<T>(median);
     return {w.cleaned.data, width, height, w.cleaned.step, frame.pixel_format};
 }
 
+// The screen's tiles, working pixels: a sphere of radius 8-10 px and its blur span 2-3 of
+// them, and a tile's bookkeeping is small beside its 256 pixels.
+constexpr int tile_px = 16;
+
+// Each tile's largest and least 3 x 3 mean, in one pass over the image: the screen. Row by
+// row, each column's extremes over the tile's rows, then over the tile's columns.
+template <class T>
+void tile_extremes(const Plane<T>& work, std::vector<float>& high, std::vector<float>& low) {
+    using S = BlockSum<T>;
+    const int cols = work.cols, rows = work.rows;
+    const int tx = (cols + tile_px - 1) / tile_px, ty = (rows + tile_px - 1) / tile_px;
+    high.resize(static_cast<std::size_t>(tx) * ty);
+    low.resize(high.size());
+    std::vector<S> sums(static_cast<std::size_t>(cols)), hi(sums.size()), lo(sums.size()), column;
+    for (int j = 0; j < ty; ++j) {
+        const int r0 = j * tile_px, r1 = std::min(r0 + tile_px, rows);
+        block_sums(work, r0, 0, cols, column, hi.data());
+        lo = hi;
+        for (int r = r0 + 1; r < r1; ++r) {
+            block_sums(work, r, 0, cols, column, sums.data());
+            for (int c = 0; c < cols; ++c) {
+                hi[c] = std::max(hi[c], sums[c]);
+                lo[c] = std::min(lo[c], sums[c]);
+            }
+        }
+        for (int i = 0; i < tx; ++i) {
+            const int c0 = i * tile_px, c1 = std::min(c0 + tile_px, cols);
+            S h = hi[c0], l = lo[c0];
+            for (int c = c0 + 1; c < c1; ++c) h = std::max(h, hi[c]), l = std::min(l, lo[c]);
+            high[static_cast<std::size_t>(j) * tx + i] = block_mean(h);
+            low[static_cast<std::size_t>(j) * tx + i] = block_mean(l);
+        }
+    }
+}
+
+// The 8-connected components of a mask (255 where set; a component's pixels become 1), in
+// the order of their first pixels row by row, as `each(pixels, bounding box)`. A flood fill
+// from each first pixel: O(pixels), and no label image (OpenCV's labelling costs tens of
+// microseconds a call, and a screened frame labels each group of tiles alone).
+template <class F>
+void each_component(cv::Mat& mask, std::vector<cv::Point>& pixels, std::vector<cv::Point>& stack, F each) {
+    for (int y = 0; y < mask.rows; ++y) {
+        unsigned char* line = mask.ptr<unsigned char>(y);
+        for (int x = 0; x < mask.cols; ++x) {
+            std::uint64_t eight = 0;
+            if (x + 8 <= mask.cols && (std::memcpy(&eight, line + x, 8), eight == 0)) {
+                x += 7;
+                continue;
+            }
+            if (line[x] != 255) continue;
+            pixels.clear();
+            stack.assign(1, cv::Point(x, y));
+            line[x] = 1;
+            int left = x, right = x, bottom = y;
+            while (!stack.empty()) {
+                const cv::Point p = stack.back();
+                stack.pop_back();
+                pixels.push_back(p);
+                left = std::min(left, p.x), right = std::max(right, p.x), bottom = std::max(bottom, p.y);
+                for (int ny = std::max(p.y - 1, 0); ny <= std::min(p.y + 1, mask.rows - 1); ++ny) {
+                    unsigned char* near = mask.ptr<unsigned char>(ny);
+                    for (int nx = std::max(p.x - 1, 0); nx <= std::min(p.x + 1, mask.cols - 1); ++nx)
+                        if (near[nx] == 255) near[nx] = 1, stack.emplace_back(nx, ny);
+                }
+            }
+            each(pixels, cv::Rect(left, y, right - left + 1, bottom - y + 1));
+        }
+    }
+}
+
+// The seeds of one component (its pixels and bounding box, in the frame's working
+// coordinates): it is cut at 40 % of its own height (near the half height of a blurred
+// disc, where its edge is), which separates spheres that the faint glow between them joined,
+// and each part's distance transform peaks once per sphere.
+void component_seeds(const std::vector<cv::Point>& pixels, const cv::Rect& rect, const cv::Mat& signal,
+                     double threshold, int contrast, double min_extent, int scale, double sign,
+                     std::vector<float>& heights, std::vector<Seed>& seeds) {
+    heights.clear();
+    for (const cv::Point& p : pixels) heights.push_back(signal.at<float>(p));
+    auto at = heights.begin() + static_cast<std::ptrdiff_t>(0.95 * (heights.size() - 1));
+    std::nth_element(heights.begin(), at, heights.end());
+    const double cut = contrast == OTF_CONTRAST_RING ? threshold : std::max(threshold, 0.4 * *at);
+    cv::Mat core = cv::Mat::zeros(rect.size(), CV_8U);
+    for (const cv::Point& p : pixels)
+        if (signal.at<float>(p) > cut) core.at<unsigned char>(p - rect.tl()) = 255;
+    std::vector<cv::Point2d> peaks;
+    std::vector<double> extents;
+    component_peaks(core, rect, min_extent, peaks, extents);
+    for (std::size_t i = 0; i < peaks.size(); ++i) {
+        const double x = scale * peaks[i].x + 0.5 * (scale - 1), y = scale * peaks[i].y + 0.5 * (scale - 1);
+        const int cx = std::clamp(static_cast<int>(peaks[i].x), 0, signal.cols - 1);
+        const int cy = std::clamp(static_cast<int>(peaks[i].y), 0, signal.rows - 1);
+        seeds.push_back({x, y, scale * extents[i] + 0.5 * scale, sign * signal.at<float>(cy, cx)});
+    }
+}
+
 // The frame's seeds: the contrast it shows, its background and noise, and a seed per sphere
 // from the threshold's components, split at their distance transforms' peaks.
-Segmentation segment(const FrameView& frame, const Level& raw_level, const otf_vision_options& options,
-                     Workspace& w) {
+// The mask (the smoothed frame less its background beyond the threshold) is computed only
+// in the tiles the screen cannot clear: a tile whose largest 3 x 3 mean less the least
+// background level it interpolates (the reverse for dark spheres) is within the threshold
+// holds no mask pixel, so skipping it changes nothing (a bound, not an estimate: the
+// faintest bead of any size keeps its tiles). Each 8-connected group of selected tiles is
+// labelled alone (a component lies in one group), and the components are taken in the order
+// one labelling of the whole frame gives them (by their first pixel, row by row). Rings
+// (whose holes are filled across the frame), the triangle threshold (a histogram of the whole
+// signal) and `screen` false take every tile.
+template <class T>
+Segmentation segment_plane(const Plane<T>& work, int scale, const Level& raw_level, const otf_vision_options& options,
+                           bool screen, Workspace& w) {
     const double min_r = options.min_radius_px, max_r = options.max_radius_px;
-    // Segmentation at half resolution unless the smallest sphere would shrink below 1.5 px.
-    const int scale = min_r >= 3.0 ? 2 : 1;
-    working_copy(frame, scale, w.work);
-    const cv::Mat& work = w.work;
+    const int cols = work.cols, rows = work.rows;
     const int block = std::max(32, static_cast<int>(8.0 * max_r / scale));
     constexpr int box = 3;  // the smoothing box, working pixels: noise / 3
-    cv::Mat& smooth = w.smooth;
-    // The 3 x 3 mean, separably (OpenCV's float box filter sums in double, a scalar loop
-    // that took 3 ms of a 1024^2 frame).
-    static const cv::Mat third(1, box, CV_32F, cv::Scalar(1.0 / box));
-    cv::sepFilter2D(work, smooth, CV_32F, third, third, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+    std::vector<float>& high = w.tile_high;
+    std::vector<float>& low = w.tile_low;
+    tile_extremes(work, high, low);
     int contrast = options.contrast;
-    if (contrast == OTF_CONTRAST_AUTO) {
-        // Neighbours' differences and the extremes above the frame's level need no
-        // flattened copy of the frame.
-        contrast = contrast_of(smooth, raw_level.median, noise_sd(work, cv::Mat(), scale) / box);
-    }
+    if (contrast == OTF_CONTRAST_AUTO)
+        contrast = contrast_of(*std::max_element(high.begin(), high.end()), *std::min_element(low.begin(), low.end()),
+                               raw_level.median, noise_sd(work, nullptr, scale) / box);
     // The local background from the side the spheres do not reach.
-    local_background(work, block, contrast == OTF_CONTRAST_DARK ? 0.7 : contrast == OTF_CONTRAST_RING ? 0.5 : 0.3,
-                     w.background);
-    // The smoothed frame less its background. The background is bilinear between block
-    // centres 32 px or more apart, so its own 3 x 3 mean is itself but within a pixel of a
-    // block's centre line or the border, and there off by a third of its slope per pixel.
-    cv::subtract(smooth, w.background, smooth);
-    const double work_sd = noise_sd(work, w.background, scale);
+    Background background;
+    background.build(work, block, contrast == OTF_CONTRAST_DARK ? 0.7 : contrast == OTF_CONTRAST_RING ? 0.5 : 0.3);
+    const double work_sd = noise_sd(work, &background, scale);
     const double smooth_sd = work_sd / box;
     const double sign = contrast == OTF_CONTRAST_DARK ? -1.0 : 1.0;
-    // Bright spheres' signal is the smoothed frame itself, not a copy.
-    cv::Mat signal = smooth;
-    if (contrast == OTF_CONTRAST_RING) {
-        cv::absdiff(smooth, cv::Scalar(0), w.off);
-        cv::sepFilter2D(w.off, w.signal, CV_32F, third, third);
-        signal = w.signal;
-    } else if (sign < 0) {
-        smooth.convertTo(w.signal, CV_32F, sign);
-        signal = w.signal;
-    }
     const double raw_sd = work_sd * scale;  // a full-resolution pixel's noise
-
+    const double mean_background = background.mean();
     // Automatic: 5 s.d. of the smoothed noise. Where the noise sits at its quantisation
     // floor (a clean 8-bit frame), half of the triangle threshold of the signal's
     // histogram (OpenCV) too, so one grey level of glow does not make a mask.
-    const double mean_background = cv::mean(w.background)[0];
-    double threshold = options.threshold_policy == OTF_THRESHOLD_FIXED
-                           ? sign * (options.threshold - mean_background)
-                           : 5.0 * smooth_sd;
-    if (options.threshold_policy == OTF_THRESHOLD_AUTO && raw_level.sd <= 1.0) {
+    double threshold = options.threshold_policy == OTF_THRESHOLD_FIXED ? sign * (options.threshold - mean_background)
+                                                                        : 5.0 * smooth_sd;
+    const bool triangle = options.threshold_policy == OTF_THRESHOLD_AUTO && raw_level.sd <= 1.0;
+    const bool ring = contrast == OTF_CONTRAST_RING;
+    const bool whole = !screen || ring || triangle;
+
+    const int tx = (cols + tile_px - 1) / tile_px, ty = (rows + tile_px - 1) / tile_px;
+    auto tile_rect = [&](int i, int j) {
+        return cv::Rect(i * tile_px, j * tile_px, tile_px, tile_px) & cv::Rect(0, 0, cols, rows);
+    };
+    cv::Mat& selected = w.tiles;
+    selected.create(ty, tx, CV_8U);
+    const float screen_threshold = static_cast<float>(threshold);
+    for (int j = 0; j < ty; ++j)
+        for (int i = 0; i < tx; ++i) {
+            const std::size_t k = static_cast<std::size_t>(j) * tx + i;
+            const auto [least, most] = background.range(tile_rect(i, j));
+            const float reach = sign > 0 ? high[k] - least : most - low[k];
+            // A margin of float rounding (the mean, the interpolation, the difference).
+            const float slack = 1e-5f * (std::fabs(high[k]) + std::fabs(low[k]) + std::fabs(most) + std::fabs(least));
+            selected.at<unsigned char>(j, i) = whole || reach > screen_threshold - slack ? 1 : 0;
+        }
+    cv::Mat tile_labels, tile_stats, tile_centroids;
+    const int groups = cv::connectedComponentsWithStats(selected, tile_labels, tile_stats, tile_centroids, 8, CV_32S);
+
+    // The signal in the selected tiles: the smoothed frame less its background (its
+    // negative for dark spheres; for rings, the 3 x 3 mean of its magnitude).
+    w.signal.create(rows, cols, CV_32F);
+    cv::Mat& diff = ring ? w.smooth : w.signal;
+    diff.create(rows, cols, CV_32F);
+    std::vector<BlockSum<T>> sums(static_cast<std::size_t>(cols)), column;
+    std::vector<float> level(static_cast<std::size_t>(cols));
+    const float sign_f = static_cast<float>(sign);
+    for (int j = 0; j < ty; ++j)
+        for (int i = 0; i < tx; ++i) {
+            if (!selected.at<unsigned char>(j, i)) continue;
+            int end = i + 1;  // a run of selected tiles along the row, in one go
+            while (end < tx && selected.at<unsigned char>(j, end)) ++end;
+            const cv::Rect run = tile_rect(i, j) | tile_rect(end - 1, j);
+            for (int r = run.y; r < run.y + run.height; ++r) {
+                block_sums(work, r, run.x, run.x + run.width, column, sums.data());
+                background.row(r, run.x, run.x + run.width, level.data());
+                float* out = diff.ptr<float>(r) + run.x;
+                for (int c = 0; c < run.width; ++c) out[c] = sign_f * (block_mean(sums[c]) - level[c]);
+            }
+            i = end - 1;
+        }
+    if (ring) {
+        static const cv::Mat third(1, box, CV_32F, cv::Scalar(1.0 / box));
+        cv::absdiff(w.smooth, cv::Scalar(0), w.off);
+        cv::sepFilter2D(w.off, w.signal, CV_32F, third, third);
+    }
+    const cv::Mat& signal = w.signal;
+    if (triangle) {
         double top = 0;
         cv::minMaxLoc(signal, nullptr, &top);
         if (top > 0) {
@@ -485,46 +730,81 @@ Segmentation segment(const FrameView& frame, const Level& raw_level, const otf_v
             threshold = std::max(threshold, 0.5 * t * top / 255.0);
         }
     }
-    cv::compare(signal, cv::Scalar(threshold), w.mask, cv::CMP_GT);
-    cv::Mat& mask = w.mask;
-    if (contrast == OTF_CONTRAST_RING) fill_holes(mask);
-    cv::Mat& labels = w.labels;
-    cv::Mat stats, centroids;
-    const int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
 
-    // Seeds. No component is skipped for its size: each is cut at 40 % of its own height
-    // (near the half height of a blurred disc, where its edge is), which separates spheres
-    // that the faint glow between them joined, and each part's distance transform peaks
-    // once per sphere.
+    // Each group's mask (its own tiles only) and components; seeds keyed by their
+    // component's first pixel.
+    std::vector<std::pair<long, Seed>> keyed;
     std::vector<Seed> seeds;
-    const double min_extent = 0.6 * min_r / scale;
     std::vector<float> heights;
-    for (int label = 1; label < count; ++label) {
-        const int area = stats.at<int>(label, cv::CC_STAT_AREA);
-        if (area < 0.5 * constants::pi * min_r * min_r / (scale * scale)) continue;  // a speck
-        const cv::Rect rect(stats.at<int>(label, cv::CC_STAT_LEFT), stats.at<int>(label, cv::CC_STAT_TOP),
-                            stats.at<int>(label, cv::CC_STAT_WIDTH), stats.at<int>(label, cv::CC_STAT_HEIGHT));
-        const cv::Mat part = labels(rect) == label;
-        heights.clear();
-        for (int y = 0; y < rect.height; ++y)
-            for (int x = 0; x < rect.width; ++x)
-                if (part.at<unsigned char>(y, x)) heights.push_back(signal.at<float>(rect.y + y, rect.x + x));
-        auto at = heights.begin() + static_cast<std::ptrdiff_t>(0.95 * (heights.size() - 1));
-        std::nth_element(heights.begin(), at, heights.end());
-        const double cut = contrast == OTF_CONTRAST_RING ? threshold : std::max(threshold, 0.4 * *at);
-        const cv::Mat core = (signal(rect) > cut) & part;
-        std::vector<cv::Point2d> peaks;
-        std::vector<double> extents;
-        component_peaks(core, rect, min_extent, peaks, extents);
-        for (std::size_t i = 0; i < peaks.size(); ++i) {
-            const double x = scale * peaks[i].x + 0.5 * (scale - 1), y = scale * peaks[i].y + 0.5 * (scale - 1);
-            const int cx = std::clamp(static_cast<int>(peaks[i].x), 0, work.cols - 1);
-            const int cy = std::clamp(static_cast<int>(peaks[i].y), 0, work.rows - 1);
-            seeds.push_back({x, y, scale * extents[i] + 0.5 * scale, sign * signal.at<float>(cy, cx)});
+    const double min_extent = 0.6 * min_r / scale;
+    const float mask_threshold = static_cast<float>(threshold);
+    const double speck = 0.5 * constants::pi * min_r * min_r / (scale * scale);  // the least area of a sphere
+    for (int g = 1; g < groups; ++g) {
+        const cv::Rect tiles(tile_stats.at<int>(g, cv::CC_STAT_LEFT), tile_stats.at<int>(g, cv::CC_STAT_TOP),
+                             tile_stats.at<int>(g, cv::CC_STAT_WIDTH), tile_stats.at<int>(g, cv::CC_STAT_HEIGHT));
+        const cv::Rect window = (cv::Rect(tiles.x * tile_px, tiles.y * tile_px, tiles.width * tile_px,
+                                          tiles.height * tile_px) &
+                                 cv::Rect(0, 0, cols, rows));
+        cv::Mat mask;
+        if (whole) {
+            cv::compare(signal, cv::Scalar(threshold), w.mask, cv::CMP_GT);
+            if (ring) fill_holes(w.mask);
+            mask = w.mask;
+        } else {
+            // In the frame's mask, which no other group reads while this one is labelled.
+            w.mask.create(rows, cols, CV_8U);
+            mask = w.mask(window);
+            mask.setTo(0);
+            int pixels = 0;
+            for (int j = tiles.y; j < tiles.y + tiles.height; ++j)
+                for (int i = tiles.x; i < tiles.x + tiles.width; ++i) {
+                    if (tile_labels.at<int>(j, i) != g) continue;
+                    const cv::Rect t = tile_rect(i, j);
+                    for (int r = t.y; r < t.y + t.height; ++r) {
+                        const float* s = signal.ptr<float>(r) + t.x;
+                        unsigned char* m = mask.ptr<unsigned char>(r - window.y) + (t.x - window.x);
+                        for (int c = 0; c < t.width; ++c) {
+                            m[c] = s[c] > mask_threshold ? 255 : 0;
+                            pixels += m[c] != 0;
+                        }
+                    }
+                }
+            if (pixels < speck) continue;  // no component of the group can be more than a speck
         }
+        each_component(mask, w.pixels, w.stack, [&](std::vector<cv::Point>& pixels, cv::Rect rect) {
+            // No component is skipped for its size, only specks.
+            if (static_cast<double>(pixels.size()) < speck) return;
+            // Its first pixel: the top row's first (the fill starts there).
+            const long key = static_cast<long>(window.y + rect.y) * cols + window.x + pixels.front().x;
+            rect += window.tl();
+            for (cv::Point& p : pixels) p += window.tl();
+            seeds.clear();
+            component_seeds(pixels, rect, signal, threshold, contrast, min_extent, scale, sign, heights, seeds);
+            for (const Seed& s : seeds) keyed.emplace_back(key, s);
+        });
     }
-
+    std::stable_sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    seeds.clear();
+    for (const auto& entry : keyed) seeds.push_back(entry.second);
     return {contrast, std::move(seeds), mean_background, raw_sd};
+}
+
+// Segmentation at half resolution (2 x 2 means: half the noise at a quarter of the cost)
+// unless the smallest sphere would shrink below 1.5 px; at full resolution the frame's own
+// pixels are read.
+Segmentation segment(const FrameView& frame, const Level& raw_level, const otf_vision_options& options, bool screen,
+                     Workspace& w) {
+    if (options.min_radius_px >= 3.0) {
+        half_resolution(frame, w.work);
+        const Plane<float> half{w.work.data, w.work.step, w.work.cols, w.work.rows};
+        return segment_plane(half, 2, raw_level, options, screen, w);
+    }
+    const auto* data = static_cast<const unsigned char*>(frame.pixels);
+    if (frame.pixel_format == OTF_PIXEL_GRAY8)
+        return segment_plane(Plane<unsigned char>{data, frame.stride_bytes, frame.width, frame.height}, 1, raw_level,
+                             options, screen, w);
+    return segment_plane(Plane<std::uint16_t>{data, frame.stride_bytes, frame.width, frame.height}, 1, raw_level,
+                         options, screen, w);
 }
 
 }  // namespace
@@ -545,7 +825,7 @@ Detector::Detection Detector::detect_in(const FrameView& raw, const Prior* prior
     if (prior != nullptr) {
         segmentation = {prior->contrast, {prior->seed}, prior->background, prior->raw_sd};
     } else {
-        segmentation = segment(frame, raw_level, options_, w);
+        segmentation = segment(frame, raw_level, options_, screen_, w);
     }
     const int contrast = segmentation.contrast;
     std::vector<Seed>& seeds = segmentation.seeds;

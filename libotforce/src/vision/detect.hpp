@@ -19,8 +19,11 @@ namespace otf::vision {
 
 // Frame-sized buffers kept between frames: allocated once, not faulted in for every frame.
 struct Workspace {
-    cv::Mat cleaned, off, work, smooth, background, signal, mask, labels;
-    cv::Mat gradient, screened;  // the impulse screen
+    cv::Mat cleaned, off, work, smooth, signal, mask;
+    std::vector<cv::Point> pixels, stack;   // a component of the mask, and its flood fill
+    std::vector<unsigned char> screened;  // the impulse screen's row
+    cv::Mat tiles;                          // the segmentation's screen: tiles selected
+    std::vector<float> tile_high, tile_low;  // and each tile's extreme 3 x 3 means
     std::vector<cv::Point> candidates;  // pixels that may be impulses
     std::vector<std::pair<cv::Point, std::uint16_t>> changes;
 };
@@ -65,6 +68,9 @@ public:
     // Reclassifies the kept spheres from a fluorescence frame of the same size.
     void classify_fluorescence(const FrameView& frame);
     const std::vector<otf_sphere>& spheres() const { return spheres_; }
+    // With false, every tile of a frame is segmented, not only those the screen selects:
+    // the same seeds, at the whole frame's cost (for the tests of the screen).
+    void set_screen(bool on) { screen_ = on; }
 
 private:
     // The spheres of one frame (or region) in its own coordinates, segmented, or (with a
@@ -92,6 +98,7 @@ private:
     std::vector<otf_sphere> spheres_;
     Workspace workspace_;
     int width_ = 0, height_ = 0;
+    bool screen_ = true;
 };
 
 }  // namespace otf::vision
