@@ -18,6 +18,28 @@ target_include_directories(otf_internal PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/include src)
 target_compile_definitions(otf_internal PRIVATE OTF_BUILDING)
 
+# The vision pipeline's objects once, for the shared library and for the test that reaches
+# the detector's internals (tests/unit/test_vision_screen.cpp).
+add_library(otforce_vision_objects OBJECT
+  src/vision/assignment.cpp
+  src/vision/classify.cpp
+  src/vision/detect.cpp
+  src/vision/fit.cpp
+  src/vision/frame.cpp
+  src/vision/model.cpp
+  src/vision/radial.cpp
+  src/vision/render.cpp
+  src/vision/track.cpp)
+set_target_properties(otforce_vision_objects PROPERTIES
+  POSITION_INDEPENDENT_CODE ON
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+# src is PUBLIC for that test; the rest of the library's internals stay PRIVATE.
+target_include_directories(otforce_vision_objects PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/include src)
+target_include_directories(otforce_vision_objects SYSTEM PUBLIC ${OTF_OPENCV_INCLUDE})
+target_compile_definitions(otforce_vision_objects PRIVATE OTF_BUILDING)
+target_link_libraries(otforce_vision_objects PUBLIC otf_internal Eigen3::Eigen ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_CORE})
+
 add_library(otforce SHARED
   src/core/error_store.cpp
   src/frames/frames.cpp
@@ -58,15 +80,7 @@ add_library(otforce SHARED
   src/capi/trap.cpp
   src/capi/learning.cpp
   src/capi/calibration.cpp
-  src/vision/assignment.cpp
-  src/vision/classify.cpp
-  src/vision/detect.cpp
-  src/vision/fit.cpp
-  src/vision/frame.cpp
-  src/vision/model.cpp
-  src/vision/radial.cpp
-  src/vision/render.cpp
-  src/vision/track.cpp
+  $<TARGET_OBJECTS:otforce_vision_objects>
   src/capi/vision.cpp)
 add_library(otforce::otforce ALIAS otforce)
 # The disc fit's inner loop (fit.cpp, model.cpp) is arithmetic: tracing its comparisons
