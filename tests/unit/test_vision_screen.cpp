@@ -76,9 +76,9 @@ Score score(const std::vector<otf_sphere>& found, const std::vector<otf_sphere>&
     return s;
 }
 
-void same_with_and_without_screen(int model, double min_radius_px) {
-    otf_vision_options options = otf::vision::Detector::defaults();
-    options.min_radius_px = min_radius_px;
+// With the defaults (from 2 px: segmentation at full resolution).
+void same_with_and_without_screen(int model) {
+    const otf_vision_options options = otf::vision::Detector::defaults();
     int faint_found = 0, faint = 0;
     for (double snr : {3.0, 4.0, 6.0, 10.0})
         for (std::uint64_t seed = 1; seed <= 2; ++seed) {
@@ -103,10 +103,10 @@ void same_with_and_without_screen(int model, double min_radius_px) {
 
 }  // namespace
 
-START_TEST(screen_keeps_faint_small_bright_beads) { same_with_and_without_screen(OTF_MODEL_BRIGHT_DISC, 2.0); }
+START_TEST(screen_keeps_faint_small_bright_beads) { same_with_and_without_screen(OTF_MODEL_BRIGHT_DISC); }
 END_TEST
 
-START_TEST(screen_keeps_faint_small_dark_beads) { same_with_and_without_screen(OTF_MODEL_DARK_DISC, 2.0); }
+START_TEST(screen_keeps_faint_small_dark_beads) { same_with_and_without_screen(OTF_MODEL_DARK_DISC); }
 END_TEST
 
 int main() {
@@ -116,9 +116,5 @@ int main() {
     tcase_add_test(tc, screen_keeps_faint_small_bright_beads);
     tcase_add_test(tc, screen_keeps_faint_small_dark_beads);
     suite_add_tcase(suite, tc);
-    SRunner* runner = srunner_create(suite);
-    srunner_run_all(runner, CK_NORMAL);
-    const int failed = srunner_ntests_failed(runner);
-    srunner_free(runner);
-    return failed == 0 ? 0 : 1;
+    return otf_test_run(suite);
 }

@@ -249,11 +249,6 @@ public:
             for (; c < end; ++c) out[c - c0] = a * (1.0f - weight[c]) + b * weight[c];
         }
     }
-    float at(int c, int r) {
-        float v;
-        row(r, c, c + 1, &v);
-        return v;
-    }
     // The least and largest level any pixel of `rect` interpolates: bounds of the
     // background there (each value is a weighted mean of such levels).
     std::pair<float, float> range(const cv::Rect& rect) const {
