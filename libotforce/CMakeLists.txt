@@ -18,6 +18,28 @@ target_include_directories(otf_internal PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/include src)
 target_compile_definitions(otf_internal PRIVATE OTF_BUILDING)
 
+# The vision pipeline's objects once, for the shared library and for the test that reaches
+# the detector's internals (tests/unit/test_vision_screen.cpp).
+add_library(otforce_vision_objects OBJECT
+  src/vision/assignment.cpp
+  src/vision/classify.cpp
+  src/vision/detect.cpp
+  src/vision/fit.cpp
+  src/vision/frame.cpp
+  src/vision/model.cpp
+  src/vision/radial.cpp
+  src/vision/render.cpp
+  src/vision/track.cpp)
+set_target_properties(otforce_vision_objects PROPERTIES
+  POSITION_INDEPENDENT_CODE ON
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+# src is PUBLIC for that test; the rest of the library's internals stay PRIVATE.
+target_include_directories(otforce_vision_objects PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/include src)
+target_include_directories(otforce_vision_objects SYSTEM PUBLIC ${OTF_OPENCV_INCLUDE})
+target_compile_definitions(otforce_vision_objects PRIVATE OTF_BUILDING)
+target_link_libraries(otforce_vision_objects PUBLIC otf_internal Eigen3::Eigen ${OTF_OPENCV_IMGPROC} ${OTF_OPENCV_CORE})
+
 add_library(otforce SHARED
   src/core/error_store.cpp
   src/frames/frames.cpp
@@ -58,21 +80,19 @@ add_library(otforce SHARED
   src/capi/trap.cpp
   src/capi/learning.cpp
   src/capi/calibration.cpp
-  src/vision/assignment.cpp
-  src/vision/classify.cpp
-  src/vision/detect.cpp
-  src/vision/fit.cpp
-  src/vision/frame.cpp
-  src/vision/model.cpp
-  src/vision/radial.cpp
-  src/vision/render.cpp
-  src/vision/track.cpp
+  $<TARGET_OBJECTS:otforce_vision_objects>
   src/capi/vision.cpp)
 add_library(otforce::otforce ALIAS otforce)
 # The disc fit's inner loop (fit.cpp, model.cpp) is arithmetic: tracing its comparisons
 # for the fuzzer made fuzz_vision run at 10 inputs/s (57 % of the time in
 # __sanitizer_cov_trace_*cmp) and guides nothing that depends on the input's structure.
 # Without it: 33 inputs/s. Edge coverage and the sanitizers stay on.
+# The segmentation's pixel loops (detect.cpp: the screen, the 3 x 3 sums) are plain loops
+# over a row. GCC's -O2 cost model vectorizes only loops that need no scalar remainder, so
+# they ran one pixel at a time; with the dynamic model the screen takes a third of the time.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_property(SOURCE src/vision/detect.cpp APPEND PROPERTY COMPILE_OPTIONS "-fvect-cost-model=dynamic")
+endif()
 if(OTF_FUZZ)
   set_source_files_properties(src/vision/fit.cpp src/vision/model.cpp PROPERTIES
     COMPILE_OPTIONS "-fno-sanitize-coverage=trace-cmp")
