@@ -144,13 +144,17 @@ void clamp_parameters(Vector& p, int discs) {
 
 double profile_at(const Disc& d, double rho) {
     const double u = (d.radius - rho) / d.sigma - d.sigma / (2.0 * d.radius);
-    if (d.dome) return dome_factor(d.radius, d.sigma, rho) * dome_edge(u).g;
+    if (d.dome) {
+        prepare_dome_table();
+        return dome_factor(d.radius, d.sigma, rho) * dome_edge(u).g;
+    }
     return normal_at(u).cdf;
 }
 
 GroupFit fit_discs(const FrameView& frame, const std::vector<Disc>& start,
                    const std::vector<double>& window_px, double background,
                    const std::vector<Disc>& fixed, const std::vector<Exclusion>& excluded) {
+    prepare_dome_table();  // for dome_edge in the passes
     const int discs = static_cast<int>(start.size());
     std::vector<bool> shapes;
     for (const Disc& d : start) shapes.push_back(d.dome);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <mutex>
 
 #include "core/constants.hpp"
 
@@ -68,28 +69,32 @@ double blurred_shape_exact(Shape shape, double rho, double radius, double sigma)
 namespace dome_table {
 double g[size];
 double slope[size];
-namespace {
+}  // namespace dome_table
+
 // g(v) and g'(v) with w = y^2 in g = integral of sqrt(w) phi(v - w) dw: the integrands
 // 2 y^2 phi(v - y^2) and -2 y^2 (v - y^2) phi(v - y^2) are smooth, so Simpson converges.
-const bool filled = [] {
-    for (int i = 0; i < size; ++i) {
-        const double v = lo + i * step, top = std::sqrt(v + 9.0);
-        const int n = 400;
-        const double h = top / n;
-        double sum_g = 0.0, sum_slope = 0.0;
-        for (int k = 0; k <= n; ++k) {
-            const double y = k * h, x = v - y * y;
-            const double phi = std::exp(-0.5 * x * x) / std::sqrt(2.0 * M_PI);
-            const double weight = k == 0 || k == n ? 1.0 : (k % 2 == 1 ? 4.0 : 2.0);
-            sum_g += weight * 2.0 * y * y * phi;
-            sum_slope -= weight * 2.0 * y * y * x * phi;
+// Filled on the first fit, not when the library loads: 59 million instructions that a
+// calibration tool, which never fits a disc, paid at every start (two thirds of
+// `otf-calibrate --version`).
+void prepare_dome_table() {
+    static std::once_flag once;
+    std::call_once(once, [] {
+        for (int i = 0; i < dome_table::size; ++i) {
+            const double v = dome_table::lo + i * dome_table::step, top = std::sqrt(v + 9.0);
+            const int n = 400;
+            const double h = top / n;
+            double sum_g = 0.0, sum_slope = 0.0;
+            for (int k = 0; k <= n; ++k) {
+                const double y = k * h, x = v - y * y;
+                const double phi = std::exp(-0.5 * x * x) / std::sqrt(2.0 * M_PI);
+                const double weight = k == 0 || k == n ? 1.0 : (k % 2 == 1 ? 4.0 : 2.0);
+                sum_g += weight * 2.0 * y * y * phi;
+                sum_slope -= weight * 2.0 * y * y * x * phi;
+            }
+            dome_table::g[i] = sum_g * h / 3.0;
+            dome_table::slope[i] = sum_slope * h / 3.0;
         }
-        g[i] = sum_g * h / 3.0;
-        slope[i] = sum_slope * h / 3.0;
-    }
-    return true;
-}();
-}  // namespace
-}  // namespace dome_table
+    });
+}
 
 }  // namespace otf::vision

@@ -57,7 +57,8 @@ inline NormalAt normal_at(double u) {
 // (vision/fit.cpp) is sqrt(s (R + rho)) / R * g((R - rho)/s): the exact chord
 // sqrt((R - rho)(R + rho))/R with its singular factor sqrt(R - rho) blurred, which is where
 // the blur acts; the rest varies on the scale of R.
-// Inline for the fitter's pixel loop, as normal_at.
+// Inline for the fitter's pixel loop, as normal_at; prepare_dome_table() must have run
+// (fit_discs calls it).
 struct DomeEdge {
     double g;
     double slope;
@@ -66,9 +67,10 @@ struct DomeEdge {
 namespace dome_table {
 constexpr double step = 1.0 / 32.0, lo = -9.0, hi = 40.0;
 constexpr int size = static_cast<int>((hi - lo) / step) + 1;
-extern double g[size];  // filled once, when the library loads
+extern double g[size];  // filled by prepare_dome_table()
 extern double slope[size];
 }  // namespace dome_table
+void prepare_dome_table();  // once per process; thread-safe
 
 inline DomeEdge dome_edge(double v) {
     namespace t = dome_table;
