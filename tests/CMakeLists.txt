@@ -992,9 +992,10 @@ otf_threads_tests(
         unit.test_session unit.test_session_threads tools.bench_drivers tools.teleop_session
   TARGETS test_stage_sim test_haptic test_camera test_errors test_session test_session_threads
           otf-bench-drivers otf-teleop)
-# The detector's I/O thread against the stand-in libcomedi, and its 1 kHz benchmark.
-otf_threads_tests(TESTS drivers.test_detector tools.bench_drivers_detector
-                  TARGETS test_detector fake_comedi)
+# The detector's I/O thread against the stand-in libcomedi, and its 1 kHz benchmark; the
+# camera ROI detector's thread against the simulated rig's 1 kHz camera.
+otf_threads_tests(TESTS drivers.test_detector tools.bench_drivers_detector drivers.test_roi_detector
+                  TARGETS test_detector fake_comedi test_roi_detector)
 
 # The suppressions hide only third-party reports: each mode of tsan_racy first triggers
 # them, then commits a race or a lock-order inversion of ours, which must still fail. The
