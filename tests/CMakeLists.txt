@@ -923,12 +923,13 @@ otf_tool_test(sim_unknown 2 "unknown command 'experiment4'" ${SIM} experiment4)
 
 # otf-calibrate run: a whole escape calibration on the simulated rig (trap model, stage,
 # camera and vision), against the simulated trap's truth: 10 pN/um, 3.3 pN. The run is the
-# same for a seed (a manual-clock world). Escapes fall on 5 um/s steps, and with 3 ramps
-# most seeds put all three in one leg, where the escape fit has no spread to fit and does
-# not converge: since the trap's exact Ornstein-Uhlenbeck step (which removed Euler's
-# excess noise) seeds 1-4, 6-9 and 11-13 do; 5, 10 and 14 spread them (seed 14: 3.08 pN,
-# 9.79 pN/um).
-otf_tool_test(calibrate_run 0 "\"escape_force_pN\": 3\\.[0-4][0-9]*.*\"stiffness_pN_per_um\": (9\\.[5-9]|10\\.[0-4])[0-9]*,"
+# same for a seed (a manual-clock world). The fit takes the drag where the world holds the
+# bead, 20 R above the glass: 6 pi eta R times Faxen's 1.0289, 0.033994 pN s/um (in bulk,
+# 0.033039, it read the stiffness 2.9 % low: 9.79 for seed 14). Escapes fall on 5 um/s
+# steps, and with 3 ramps most seeds put all three in one leg, where the escape fit has no
+# spread to fit and does not converge: seeds 1-4, 6-9 and 11-13 do; 5, 10 and 14 spread
+# them (seed 14: 3.17 pN, 10.08 +- 0.13 pN/um; 9.8 to 10.3 is within 2 standard errors).
+otf_tool_test(calibrate_run 0 "\"escape_force_pN\": 3\\.[0-4][0-9]*.*\"stiffness_pN_per_um\": (9\\.[89]|10\\.[0-2])[0-9]*,.*\"drag_pN_s_per_um\": 0\\.03399[0-9]*,"
               ${CALIBRATE} run --radius-um 1.75 --temperature-c 20 --height-um 1.925 --ramps 3 --seed 14 --json
               --csv ${CMAKE_CURRENT_BINARY_DIR}/run-ramps.csv)
 otf_tool_test(calibrate_run_real_rig 2 "drives the simulated rig"

@@ -102,16 +102,17 @@ cli::Report escape(const cli::Args& args, const std::string& input) {
     samples.stage_velocity_um_s = csv.column("stage_velocity_um_s");
     samples.offset_x_um = csv.column("offset_x_um");
     samples.offset_y_um = csv.column("offset_y_um");
-    return escape_fit(args, samples, "escape");
+    return escape_fit(args, samples, "escape", args.number("ramp-height-um", 0.0));
 }
 
-cli::Report escape_fit(const cli::Args& args, const EscapeSamples& samples, const std::string& command) {
+cli::Report escape_fit(const cli::Args& args, const EscapeSamples& samples, const std::string& command,
+                       double ramp_height_um) {
     otf_escape_options o;
     cli::check(otf_escape_options_init(&o, sizeof o));
     o.radius_um = args.number("radius-um", command);
     o.temperature_c = args.number("temperature-c", command);
     o.working_height_um = args.number("height-um", command);
-    o.ramp_height_um = args.number("ramp-height-um", o.ramp_height_um);
+    o.ramp_height_um = ramp_height_um;
     // No sentinel on the command line: the default is the radius, any value given is used.
     o.threshold_um = args.number_in("threshold-um", o.radius_um, 1e-6, 1e3);
     o.linear_fraction = args.number("linear-fraction", o.linear_fraction);
@@ -137,6 +138,7 @@ cli::Report escape_fit(const cli::Args& args, const EscapeSamples& samples, cons
                 {"escape_force_err_pN", "  standard error", "pN", r.escape_force_err_pN},
                 {"stiffness_pN_per_um", "stiffness (drag method)", "pN/um", r.stiffness_pN_per_um},
                 {"stiffness_err_pN_per_um", "  standard error", "pN/um", r.stiffness_err_pN_per_um},
+                {"drag_pN_s_per_um", "drag at ramp height", "pN s/um", r.drag_pN_s_per_um},
                 {"faxen_factor", "wall factor at working height", "", r.faxen_factor},
                 {"max_velocity_um_s", "max stage speed at height", "um/s", r.max_velocity_um_s},
                 {"governor_velocity_um_s", "recommended governor speed", "um/s", r.governor_velocity_um_s},

@@ -18,8 +18,11 @@ struct EscapeSamples {
 };
 
 cli::Report escape(const cli::Args& args, const std::string& input);
-// The escape fit of samples, with the options of `command` (escape or run).
-cli::Report escape_fit(const cli::Args& args, const EscapeSamples& samples, const std::string& command);
+// The escape fit of samples, with the options of `command` (escape or run). The drag is
+// taken ramp_height_um above the glass (0: in bulk); escape reads it from --ramp-height-um,
+// run passes the height its world put the bead at.
+cli::Report escape_fit(const cli::Args& args, const EscapeSamples& samples, const std::string& command,
+                       double ramp_height_um);
 cli::Report heights(const cli::Args& args, const std::string& input);
 // psd.cpp: passive and active power-spectrum calibration.
 cli::Report psd(const cli::Args& args, const std::string& input);

@@ -258,7 +258,9 @@ cli::Report run(const cli::Args& args) {
         }
         if (std::fclose(f) != 0) throw std::runtime_error(args.text("csv", "") + ": cannot write the ramps");
     }
-    return escape_fit(args, samples, "run");
+    // The fit takes the drag where the world held the bead: left in bulk, it read the
+    // 2.9 % larger wall drag at the default 20 R as a stiffness 2.9 % low.
+    return escape_fit(args, samples, "run", ramp_height_um);
 }
 
 // Active calibration (Tolic-Norrelykke et al. 2006; physics.md section 6) on the simulated
