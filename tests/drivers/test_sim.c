@@ -22,10 +22,12 @@ static double now_s(void) {
 
 /* A manual-clock world called name with no spheres and a 128 x 128 px sensor, the beam at
  * camera (10, 10, 5) um and the stage starting at (0, 0, 0). */
-static otf_sim_world *manual_world(const char *name) {
+/* A manual-clock world whose trap escapes at escape_force_pN (0: the default). */
+static otf_sim_world *manual_world_escaping_at(const char *name, double escape_force_pN) {
     otf_sim_world_options o;
     otf_sim_world *world = NULL;
     OTF_ASSERT_OK(otf_sim_world_options_init(&o, sizeof o));
+    if (escape_force_pN > 0) o.escape_force_pN = escape_force_pN;
     o.clock = OTF_SIM_CLOCK_MANUAL;
     o.specimen = OTF_SIM_SPECIMEN_EMPTY;
     o.sensor_width_px = o.sensor_height_px = 128;
@@ -35,6 +37,8 @@ static otf_sim_world *manual_world(const char *name) {
     OTF_ASSERT_OK(otf_sim_world_new(&world, name, NULL, &o));
     return world;
 }
+
+static otf_sim_world *manual_world(const char *name) { return manual_world_escaping_at(name, 0); }
 
 /* The spheres of the next frame (16-bit), detected; returns their count. */
 static size_t detect(otf_sphere *found, size_t capacity, otf_camera_frame *info, otf_camera *camera) {
@@ -470,6 +474,75 @@ START_TEST(the_trapped_beads_motion_has_the_exact_variance_and_corner_frequency)
 }
 END_TEST
 
+/* The drag method's slope in a world whose trap escapes at escape_force_pN: the stage
+ * moves back and forth along x at +10 and -15 um/s, and the bead's mean offset from the
+ * beam against the stage speed gives kappa = gamma / slope, gamma wall-corrected at the
+ * focus, 5 um up. Each leg's first 50 ms (12 relaxation times) are left out, and the
+ * offset is read every 0.5 ms (each world step), so that the stage's lag within a 1 ms
+ * command does not bias it. */
+static double drag_method_stiffness(const char *name, double escape_force_pN) {
+    otf_sim_world *world = manual_world_escaping_at(name, escape_force_pN);
+    otf_stage *stage = NULL;
+    char uri[64];
+    const double focus[3] = {10, 10, 5};
+    double at[3] = {0, 0, 0}, xyz[3], moved[3], eta = 0, gamma0 = 0, faxen = 0;
+    double sv = 0, so = 0, svv = 0, svo = 0, n = 0;
+    int32_t id = 0;
+    int leg, i, half;
+    snprintf(uri, sizeof uri, "sim:?world=%s&travel_um=50", name);
+    OTF_ASSERT_OK(otf_sim_world_add_sphere(world, 1, OTF_SPHERE_MOBILE, focus, 1.75));
+    OTF_ASSERT_OK(otf_stage_open(&stage, uri, NULL));
+    OTF_ASSERT_OK(otf_sim_world_trap(&id, world));
+    ck_assert_int_eq(id, 1);
+    for (leg = 0; leg < 100; ++leg) {
+        const double v_um_s = leg % 2 == 0 ? 10.0 : -15.0;
+        const int steps = (int)(20.0 / fabs(v_um_s) / 0.001);
+        for (i = 0; i < steps; ++i) {
+            at[0] += v_um_s * 0.001;
+            OTF_ASSERT_OK(otf_stage_move(NULL, 0, NULL, stage, at));
+            for (half = 0; half < 2; ++half) {
+                OTF_ASSERT_OK(otf_sim_world_advance(world, 0.0005));
+                if (i < 50) continue;
+                OTF_ASSERT_OK(otf_sim_world_bead(xyz, 1, &id, world));
+                ck_assert_int_eq(id, 1);
+                OTF_ASSERT_OK(otf_sim_world_stage(moved, 1, world));
+                {
+                    const double offset_um = xyz[0] - (focus[0] - moved[0]);
+                    sv += v_um_s, so += offset_um, svv += v_um_s * v_um_s, svo += v_um_s * offset_um, n += 1;
+                }
+            }
+        }
+    }
+    otf_stage_free(stage);
+    otf_sim_world_free(world);
+    OTF_ASSERT_OK(otf_physics_water_viscosity(&eta, 20));
+    OTF_ASSERT_OK(otf_physics_stokes_drag(&gamma0, 1.75, eta));
+    OTF_ASSERT_OK(otf_physics_wall_factor(&faxen, OTF_WALL_PARALLEL, 1.75, focus[2]));
+    return gamma0 * faxen * (svv - sv * sv / n) / (svo - sv * so / n);
+}
+
+/* The drag method's truth in the simulated world. A well that stays linear (escape at
+ * 1000 pN) gives kappa = 10 pN/um: 100 legs give it to about 0.3 %, the tolerance is 1 %.
+ * The Gaussian well (physics.md section 6) is softer off its centre: to first order the
+ * mean offset at speed v is (gamma v / kappa)(1 + (k_B T (3 kx + ky + kz) + (gamma v)^2) /
+ * (2 s_max^2)), so the slope through +10 and -15 um/s reads kappa lower by the factor
+ * 1 + c0 + gamma^2 (10^3 + 15^3) / (25 * 2 s_max^2), 0.78 % here; the same seed's noise
+ * cancels in the ratio to about 0.05 %, the tolerance is 0.15 %. */
+START_TEST(the_drag_method_sees_the_linear_stiffness_softened_by_the_gaussian_well) {
+    const double kT_pN_um = 1.380649e-5 * 293.15, s_max_pN = 3.3 * sqrt(exp(1.0));
+    const double linear = drag_method_stiffness("drag_linear", 1000), gaussian = drag_method_stiffness("drag_gaussian", 0);
+    double eta = 0, gamma0 = 0, faxen = 0, gamma, softening;
+    OTF_ASSERT_OK(otf_physics_water_viscosity(&eta, 20));
+    OTF_ASSERT_OK(otf_physics_stokes_drag(&gamma0, 1.75, eta));
+    OTF_ASSERT_OK(otf_physics_wall_factor(&faxen, OTF_WALL_PARALLEL, 1.75, 5));
+    gamma = gamma0 * faxen;
+    softening = 1 + (kT_pN_um * (3 * 10 + 10 + 2.5) + gamma * gamma * (1000 + 3375) / 25) / (2 * s_max_pN * s_max_pN);
+    ck_assert_msg(fabs(linear / 10 - 1) < 0.01, "linear well: drag-method kappa %g pN/um", linear);
+    ck_assert_msg(fabs(gaussian / linear * softening - 1) < 0.0015, "Gaussian well: %g pN/um, linear %g, expected ratio %g",
+                  gaussian, linear, 1 / softening);
+}
+END_TEST
+
 /* A frame is the scene averaged over its exposure, as a camera integrates it: the trapped
  * bead's position seen in 4 ms exposures has the variance of an Ornstein-Uhlenbeck
  * process averaged over them, sigma^2 2 (x - 1 + e^-x) / x^2 with x = 2 pi f_c E (Wong and
@@ -727,6 +800,7 @@ int main(void) {
     tcase_add_test(tc, the_world_traps_releases_binds_and_lets_escape);
     tcase_add_test(tc, a_fast_stage_makes_the_bead_escape);
     tcase_add_test(tc, the_trapped_beads_motion_has_the_exact_variance_and_corner_frequency);
+    tcase_add_test(tc, the_drag_method_sees_the_linear_stiffness_softened_by_the_gaussian_well);
     tcase_add_test(tc, the_camera_averages_the_scene_over_its_exposure);
     tcase_add_test(tc, worlds_are_shared_by_name_and_released);
     tcase_add_test(tc, driver_failures_reach_otf_last_error);
