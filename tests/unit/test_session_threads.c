@@ -6,6 +6,7 @@
  * event sequence only grows. */
 #include <math.h>
 #include <pthread.h>
+#include <time.h>
 
 #include "otf_test.h"
 
@@ -14,6 +15,7 @@ static otf_session *session;
 static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
 static double clock_s = 100.0;
 static int done;
+static int frames_sent; /* by the camera thread */
 
 static double now_s(double advance) {
     double t;
@@ -33,6 +35,29 @@ static int finished(int set) {
     return d;
 }
 
+static int frames_so_far(int add) {
+    int n;
+    pthread_mutex_lock(&lock);
+    frames_sent += add;
+    n = frames_sent;
+    pthread_mutex_unlock(&lock);
+    return n;
+}
+
+/* Every 1000 ticks the haptic thread waits (at most 10 s) for another frame the session
+ * took from the camera thread: on an idle machine 20 000 unpaced ticks take a few
+ * milliseconds, and the camera thread might not run at all before they end (3 frames in
+ * one CI run), so no frame would arrive while ticks are being made. */
+static int wait_for_frame(int at_least) {
+    int waited_ms = 0;
+    while (frames_so_far(0) < at_least) {
+        struct timespec nap = {0, 1000000};
+        if (++waited_ms > 10000) return 0;
+        nanosleep(&nap, NULL);
+    }
+    return 1;
+}
+
 static void *haptic(void *unused) {
     int k;
     (void)unused;
@@ -40,6 +65,10 @@ static void *haptic(void *unused) {
         otf_session_input in;
         otf_session_output out;
         double f;
+        if (k % 1000 == 0 && !wait_for_frame(k / 1000 + 1)) {
+            finished(1);
+            return (void *)2;
+        }
         memset(&in, 0, sizeof in);
         in.struct_size = sizeof in;
         in.time_s = now_s(0.001);
@@ -76,7 +105,9 @@ static void *camera(void *unused) {
         s[1].y_px = (-30 + stage[1]) / 0.2;
         s[2].x_px = (-17 + stage[0]) / 0.2;
         s[2].y_px = (-20 + stage[1]) / 0.2;
-        otf_session_detections(&n, session, s, 3, sizeof s[0], 160, 160, t, NULL);
+        /* A frame can be refused (exposed more than max_latency_s before the newest tick,
+         * when the haptic thread ran on meanwhile); only a taken one counts. */
+        if (otf_session_detections(&n, session, s, 3, sizeof s[0], 160, 160, t, NULL) == OTF_OK) frames_so_far(1);
     }
     return NULL;
 }
@@ -131,6 +162,7 @@ START_TEST(three_threads_at_once) {
     ck_assert_int_eq(pthread_create(&threads[2], NULL, control, NULL), 0);
     for (k = 0; k < 3; ++k) {
         ck_assert_int_eq(pthread_join(threads[k], &result), 0);
+        ck_assert_msg(result != (void *)2, "the camera thread sent no frame in 10 s");
         ck_assert_msg(result == NULL, "thread %d found a broken invariant", k);
     }
     OTF_ASSERT_OK(otf_session_finish(session, OTF_FINISH_TIME_LIMIT));
@@ -139,7 +171,7 @@ START_TEST(three_threads_at_once) {
         s.struct_size = sizeof s;
         OTF_ASSERT_OK(otf_session_get_summary(&s, session));
         ck_assert_uint_eq(s.ticks, 20000);
-        ck_assert_uint_gt(s.frames, 10);
+        ck_assert_uint_ge(s.frames, 3 + 20); /* the three before the threads, one per 1000 ticks */
         ck_assert_int_ne(s.outcome, OTF_OUTCOME_RUNNING);
     }
     otf_session_free(session);
