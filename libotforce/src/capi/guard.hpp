@@ -2,8 +2,10 @@
 // code, a thread-local message and, for calls on a handle, the handle's message.
 #pragma once
 
+#include <cstddef>
 #include <exception>
 #include <new>
+#include <string>
 
 #include "core/error.hpp"
 
@@ -44,6 +46,13 @@ template <class T>
 T* require(const char* name, T* pointer) {
     if (pointer == nullptr) throw Error(OTF_E_NULL, std::string(name) + " is NULL");
     return pointer;
+}
+
+// A flat call's output array: at least `needed` values, named by its count constant.
+inline void require_capacity(std::size_t capacity, std::size_t needed, const char* count_name) {
+    if (capacity < needed)
+        throw Error(OTF_E_CAPACITY, "out_capacity is " + std::to_string(capacity) + "; it must be at least " +
+                                        count_name + " (" + std::to_string(needed) + ")");
 }
 
 }  // namespace otf::capi

@@ -130,10 +130,7 @@ OTF_API int otf_guidance_evaluate_flat(double* out_values, size_t out_capacity, 
     const int status = otf::capi::guard(__func__, otf::capi::error_of(guidance), [&] {
         otf::capi::require("out_values", out_values);
         otf::capi::require("out_flags", out_flags);
-        if (out_capacity < OTF_GUIDANCE_FLAT_COUNT)
-            throw otf::Error(OTF_E_CAPACITY, "out_capacity is " + std::to_string(out_capacity) +
-                                                 "; it must be at least OTF_GUIDANCE_FLAT_COUNT (" +
-                                                 std::to_string(OTF_GUIDANCE_FLAT_COUNT) + ")");
+        otf::capi::require_capacity(out_capacity, OTF_GUIDANCE_FLAT_COUNT, "OTF_GUIDANCE_FLAT_COUNT");
     });
     if (status != OTF_OK) return status;  // nowhere safe to write
     otf_guidance_forces f{};

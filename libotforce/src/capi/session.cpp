@@ -36,19 +36,12 @@ int on_session(const char* function, const otf_session* handle, Body&& body) noe
     });
 }
 
-void require_capacity(std::size_t capacity, std::size_t needed, const char* count_name) {
-    if (capacity < needed)
-        throw otf::Error(OTF_E_CAPACITY, "out_capacity is " + std::to_string(capacity) +
-                                             "; it must be at least " + count_name + " (" +
-                                             std::to_string(needed) + ")");
-}
-
 // A flat summary: the values into the caller's array of out_capacity.
 template <std::size_t N>
 void put_flat(double* out_values, std::size_t out_capacity, const double (&values)[N],
               const char* count_name) {
     otf::capi::require("out_values", out_values);
-    require_capacity(out_capacity, N, count_name);
+    otf::capi::require_capacity(out_capacity, N, count_name);
     std::memcpy(out_values, values, sizeof values);
 }
 
@@ -314,7 +307,7 @@ OTF_API int otf_session_tick_flat(double* out_values, size_t out_capacity, uint3
     const int status = otf::capi::guard(__func__, otf::capi::error_of(session), [&] {
         otf::capi::require("out_values", out_values);
         otf::capi::require("out_flags", out_flags);
-        require_capacity(out_capacity, OTF_SESSION_FLAT_COUNT, "OTF_SESSION_FLAT_COUNT");
+        otf::capi::require_capacity(out_capacity, OTF_SESSION_FLAT_COUNT, "OTF_SESSION_FLAT_COUNT");
     });
     if (status != OTF_OK) return status;  // nowhere safe to write
     otf_session_output out{};

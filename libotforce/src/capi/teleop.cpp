@@ -108,10 +108,7 @@ OTF_API int otf_teleop_tick_flat(double* out_values, size_t out_capacity, uint32
     const int status = otf::capi::guard(__func__, otf::capi::error_of(teleop), [&] {
         otf::capi::require("out_values", out_values);
         otf::capi::require("out_flags", out_flags);
-        if (out_capacity < OTF_TELEOP_FLAT_COUNT)
-            throw otf::Error(OTF_E_CAPACITY, "out_capacity is " + std::to_string(out_capacity) +
-                                                 "; it must be at least OTF_TELEOP_FLAT_COUNT (" +
-                                                 std::to_string(OTF_TELEOP_FLAT_COUNT) + ")");
+        otf::capi::require_capacity(out_capacity, OTF_TELEOP_FLAT_COUNT, "OTF_TELEOP_FLAT_COUNT");
     });
     if (status != OTF_OK) return status;  // nowhere safe to write
     otf_teleop_output out{};
