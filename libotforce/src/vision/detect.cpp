@@ -4,6 +4,7 @@
 #include <climits>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <numeric>
 #include <limits>
 #include <string>
@@ -340,19 +341,24 @@ void component_peaks(const cv::Mat& part, const cv::Rect& rect, double min_exten
     const cv::Rect roi = (rect + cv::Size(2, 2) - cv::Point(1, 1));
     cv::Mat local = cv::Mat::zeros(roi.size(), CV_8U);
     part.copyTo(local(cv::Rect(1, 1, rect.width, rect.height)));
-    cv::Mat distance, dilated;
+    cv::Mat distance;
     cv::distanceTransform(local, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
-    cv::dilate(distance, dilated, cv::Mat());
     struct Peak {
         float value;
         int x, y;
     };
+    // Local maxima: at least each of the 8 neighbours. The border row and column are the
+    // padding, 0, never a peak. (A loop, not cv::dilate: its filter costs more to make than
+    // a component's few hundred pixels to compare, and it wakes OpenCV's worker threads.)
     std::vector<Peak> found;
-    for (int y = 0; y < distance.rows; ++y) {
-        const float* d = distance.ptr<float>(y);
-        const float* m = dilated.ptr<float>(y);
-        for (int x = 0; x < distance.cols; ++x)
-            if (d[x] >= min_extent && d[x] >= m[x]) found.push_back({d[x], x, y});
+    for (int y = 1; y + 1 < distance.rows; ++y) {
+        const float *up = distance.ptr<float>(y - 1), *d = distance.ptr<float>(y), *down = distance.ptr<float>(y + 1);
+        for (int x = 1; x + 1 < distance.cols; ++x) {
+            const float v = d[x];
+            if (v < min_extent) continue;
+            const float around = std::max({up[x - 1], up[x], up[x + 1], d[x - 1], d[x + 1], down[x - 1], down[x], down[x + 1]});
+            if (v >= around) found.push_back({v, x, y});
+        }
     }
     std::sort(found.begin(), found.end(), [](const Peak& a, const Peak& b) { return a.value > b.value; });
     const std::size_t first = peaks.size();
@@ -990,6 +996,11 @@ Detector::Detection Detector::detect_in(const FrameView& raw, const Prior* prior
         // with both free wander along that valley.
         bool domes = false;
         double frame_sigma = std::numeric_limits<double>::quiet_NaN();
+        // What stops a fit that is not converging: a disc no brighter than the noise. (Not
+        // the radius range or the blur: a 1.5-2 px bead's fit crosses them on its way.)
+        const std::function<bool(const Disc&)> stands_out = [&](const Disc& c) {
+            return sign * c.amplitude > 3.0 * std::max(raw_sd, 0.5);
+        };
         auto fit_group = [&](std::vector<int> members, const std::vector<Disc>& fixed,
                              const std::vector<Exclusion>& excluded, const Disc* from = nullptr) {
             GroupFit fit;
@@ -1005,7 +1016,7 @@ Detector::Detection Detector::detect_in(const FrameView& raw, const Prior* prior
                     }
                     windows.push_back(window(seeds[i]));
                 }
-                fit = fit_discs(frame, start, windows, background, fixed, excluded);
+                fit = fit_discs(frame, start, windows, background, fixed, excluded, stands_out);
                 std::vector<int> kept_members;
                 for (std::size_t k = 0; k < members.size(); ++k)
                     if (fit.converged && plausible(fit.discs[k].disc)) kept_members.push_back(members[k]);

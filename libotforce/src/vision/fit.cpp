@@ -29,8 +29,6 @@ double dome_factor(double radius, double sigma, double rho) {
 using Vector = Eigen::VectorXd;
 using Matrix = Eigen::MatrixXd;
 
-using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
 struct Pass {
     double ssr = 0.0;
     Matrix normal;  // J^T J
@@ -39,17 +37,18 @@ struct Pass {
 };
 
 // One pass over the pixels at parameters p: the residual sum of squares, J^T J and J^T r.
-// The Jacobian goes row by row into a dense matrix (`jacobian`, kept between the passes of
-// a fit), then J^T J and J^T r by Eigen's blocked products: accumulating the normal matrix
-// pixel by pixel was a read-modify-write chain that took most of a fit's time. A row is
-// sparse (a disc far from the pixel contributes nothing): it is zeroed, and only the
-// entries of the discs that reach the pixel are written.
+// The Jacobian goes row by row into a dense column-major matrix (`jacobian`, kept between
+// the passes of a fit), then each entry of J^T J is the dot product of two contiguous
+// columns: accumulating the normal matrix pixel by pixel was a read-modify-write chain
+// that took most of a fit's time, and Eigen's blocked rank update of a row-major matrix
+// spent a quarter of a fit packing its 6-21 columns. A row is sparse (a disc far from the
+// pixel contributes nothing): each disc's entries are zeroed, then written where it reaches.
 // A trial step whose residual passes `ssr_limit` (the current one's) is rejected whatever the
 // rest of the pixels say: the pass stops there, its ssr partial and above the limit, with
 // no J^T J. On the crowded real frames 17-44 % of the trials are rejected (most in the fits
 // that take many passes).
 Pass evaluate(const std::vector<Pixel>& pixels, const Vector& p, int discs,
-              const std::vector<bool>& shapes, RowMatrix& jacobian,
+              const std::vector<bool>& shapes, Matrix& jacobian,
               double ssr_limit = std::numeric_limits<double>::infinity()) {
     const int n = 1 + per_disc * discs;
     const Eigen::Index count = static_cast<Eigen::Index>(pixels.size());
@@ -72,14 +71,16 @@ Pass evaluate(const std::vector<Pixel>& pixels, const Vector& p, int discs,
                    1.0 / s + s / (2.0 * r * r), 1.0 / (2.0 * r), 1.0 / r, shapes[k], (r + 9.0 * s) * (r + 9.0 * s)};
     }
     double ssr = 0.0;
+    const Eigen::Index column = jacobian.outerStride();
+    using Entries = Eigen::Map<Eigen::Matrix<double, per_disc, 1>, 0, Eigen::InnerStride<>>;
     for (const Pixel& px : pixels) {
         double model = p[0];
-        jacobian.row(at).setZero();
-        double* line = jacobian.row(at).data();
+        double* line = jacobian.data() + at;  // row `at`: its entries `column` apart
         line[0] = 1.0;
         for (int k = 0; k < discs; ++k) {
             const Constants& c = disc[k];
-            double* d = line + 1 + per_disc * k;  // x, y, radius, amplitude, sigma
+            Entries d(line + column * (1 + per_disc * k), Eigen::InnerStride<>(column));  // x, y, radius, amplitude, sigma
+            d.setZero();
             const double dx = px.x - c.x, dy = px.y - c.y;
             if (dx * dx + dy * dy > c.reach2) continue;  // no sqrt, no profile: nothing here
             const double rho = std::max(std::sqrt(dx * dx + dy * dy), 1e-9);
@@ -124,9 +125,9 @@ Pass evaluate(const std::vector<Pixel>& pixels, const Vector& p, int discs,
         ++at;
     }
     pass.ssr = ssr;
-    pass.normal.setZero(n, n);
-    pass.normal.selfadjointView<Eigen::Lower>().rankUpdate(jacobian.transpose());
-    pass.normal = pass.normal.selfadjointView<Eigen::Lower>();
+    pass.normal.resize(n, n);
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j <= i; ++j) pass.normal(i, j) = pass.normal(j, i) = jacobian.col(i).dot(jacobian.col(j));
     pass.gradient.noalias() = jacobian.transpose() * pass.residuals;
     return pass;
 }
@@ -153,7 +154,8 @@ double profile_at(const Disc& d, double rho) {
 
 GroupFit fit_discs(const FrameView& frame, const std::vector<Disc>& start,
                    const std::vector<double>& window_px, double background,
-                   const std::vector<Disc>& fixed, const std::vector<Exclusion>& excluded) {
+                   const std::vector<Disc>& fixed, const std::vector<Exclusion>& excluded,
+                   const std::function<bool(const Disc&)>& plausible) {
     prepare_dome_table();  // for dome_edge in the passes
     const int discs = static_cast<int>(start.size());
     std::vector<bool> shapes;
@@ -209,7 +211,7 @@ GroupFit fit_discs(const FrameView& frame, const std::vector<Disc>& start,
         return fit;  // too few pixels to fit at all: not converged
     }
 
-    RowMatrix jacobian;
+    Matrix jacobian;
     Pass current = evaluate(pixels, p, discs, shapes, jacobian);
     double lambda = 1e-3;
     // A known blur leaves the system: its row and column become the identity's and its
@@ -226,15 +228,19 @@ GroupFit fit_discs(const FrameView& frame, const std::vector<Disc>& start,
     };
     int passes = 0;
     for (int iteration = 0; iteration < 30 && !fit.converged; ++iteration) {
-        // A fit still far from converging after 12 passes whose disc has left the plausible
-        // (faded to nothing, or grown past its window) is noise or a fragment: no more
-        // passes are spent on it.
+        // A fit not converged after 12 passes (a sphere's takes 3-5 on synthetic frames, 5-9
+        // on real ones) whose disc has left the plausible is noise, a fragment or a second
+        // seed on one sphere: no more passes are spent on it. Left the plausible: faded
+        // below a twentieth of its seed's height or through zero (the neck between two
+        // touching spheres seeds a disc that fades to 1-8 % and took 30 passes), grown past
+        // its window, or failing the caller's `plausible` (on a crowded real frame most
+        // passes went to dim specks that end too faint to be a sphere).
         if (++passes > 12) {
             bool hopeless = false;
             for (int k = 0; k < discs; ++k) {
                 const int o = 1 + per_disc * k;
-                hopeless = hopeless || std::fabs(p[o + 3]) < 1e-3 * std::fabs(start[k].amplitude) ||
-                           p[o + 2] > 2.0 * window_px[k];
+                hopeless = hopeless || p[o + 3] / start[k].amplitude < 0.05 || p[o + 2] > 2.0 * window_px[k] ||
+                           (plausible && !plausible({p[o], p[o + 1], p[o + 2], p[o + 3], p[o + 4], shapes[k]}));
             }
             if (hopeless) break;
         }

@@ -2,6 +2,7 @@
 // common background, jointly for spheres whose images overlap.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "vision/frame.hpp"
@@ -40,8 +41,11 @@ struct GroupFit {
 // the analytic Jacobian: a Gauss-Newton solve with Eigen, which for this smooth,
 // well-started problem takes 4-8 passes over the pixels, where a derivative-free or
 // quasi-Newton NLopt run would take hundreds and miss the 10 ms frame budget.
+// A fit not converged after 12 passes (a sphere's takes 3-9) stops when one of its discs
+// fails `plausible`: it is no sphere yet and would rarely become one in the passes left.
 GroupFit fit_discs(const FrameView& frame, const std::vector<Disc>& start,
                    const std::vector<double>& window_px, double background,
-                   const std::vector<Disc>& fixed = {}, const std::vector<Exclusion>& excluded = {});
+                   const std::vector<Disc>& fixed = {}, const std::vector<Exclusion>& excluded = {},
+                   const std::function<bool(const Disc&)>& plausible = {});
 
 }  // namespace otf::vision

@@ -26,6 +26,7 @@ Centre centre_once(const FrameView& frame, double x0, double y0, double window,
         double nx, ny, offset, w;
     };
     std::vector<Line> lines;
+    lines.reserve(static_cast<std::size_t>(std::max(0, c1 - c0 + 1)) * static_cast<std::size_t>(std::max(0, r1 - r0 + 1)));
     double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
     for (int r = r0; r <= r1; ++r)
         for (int c = c0; c <= c1; ++c) {
