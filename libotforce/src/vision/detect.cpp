@@ -912,9 +912,16 @@ Detector::Detection Detector::detect_in(const FrameView& raw, const Prior* prior
             std::vector<Exclusion> others;
             for (const Exclusion& e : accepted)
                 if (std::hypot(e.x - seeds[i].x, e.y - seeds[i].y) < e.radius + window(seeds[i]) + 6.0) others.push_back(e);
+            // Only the neighbours that can reach a pixel read here: the centre moves at most a
+            // window in each of radial symmetry's two passes, and the edge is traced to the
+            // seed's extent + 6 px about it. (A frame of texture gives hundreds of small seeds
+            // in the grid's reach, each tested against every pixel.)
+            const double reach = 2.0 * window(seeds[i]) + seeds[i].extent + 6.0;
             grid.near(seeds[i].x, seeds[i].y, 2.0 * window(seeds[i]) + 2.0 * max_r, [&](int j) {
-                if (j != i && seeds[j].extent >= 0.7 * seeds[i].extent)
-                    others.push_back({seeds[j].x, seeds[j].y, 1.05 * seeds[j].extent});
+                const double r = 1.05 * seeds[j].extent;
+                if (j != i && seeds[j].extent >= 0.7 * seeds[i].extent &&
+                    std::hypot(seeds[j].x - seeds[i].x, seeds[j].y - seeds[i].y) < reach + r)
+                    others.push_back({seeds[j].x, seeds[j].y, r});
             });
             const Centre c = radial_symmetry_centre(frame, seeds[i].x, seeds[i].y, window(seeds[i]), others);
             const double cx = c.ok ? c.x : seeds[i].x, cy = c.ok ? c.y : seeds[i].y;
