@@ -156,10 +156,12 @@ GroupFit fit_discs(const FrameView& frame, const std::vector<Disc>& start,
                    const std::vector<double>& window_px, double background,
                    const std::vector<Disc>& fixed, const std::vector<Exclusion>& excluded,
                    const std::function<bool(const Disc&)>& plausible) {
-    prepare_dome_table();  // for dome_edge in the passes
     const int discs = static_cast<int>(start.size());
     std::vector<bool> shapes;
     for (const Disc& d : start) shapes.push_back(d.dome);
+    // For dome_edge in the passes; a frame of discs never fills the table (10 ms, the first
+    // frame's cost otherwise).
+    if (std::find(shapes.begin(), shapes.end(), true) != shapes.end()) prepare_dome_table();
     const int n = 1 + per_disc * discs;
 
     // The pixels of the window: within window_px[k] of any starting centre.
