@@ -1003,10 +1003,14 @@ Detector::Detection Detector::detect_in(const FrameView& raw, const Prior* prior
         // with both free wander along that valley.
         bool domes = false;
         double frame_sigma = std::numeric_limits<double>::quiet_NaN();
-        // What stops a fit that is not converging: a disc no brighter than the noise. (Not
-        // the radius range or the blur: a 1.5-2 px bead's fit crosses them on its way.)
+        // What stops a fit that is not converging: a disc no brighter than the noise, or
+        // blurred beyond its radius while fainter than 30 noise s.d. (a speck whose radius
+        // and blur trade off along a flat valley: on beads_large2 they were most of the
+        // fits that ran to the cap). Not the radius range, nor the blur of a bright disc: a
+        // 1.5-2 px bead's fit crosses them on its way to R^2 0.98.
         const std::function<bool(const Disc&)> stands_out = [&](const Disc& c) {
-            return sign * c.amplitude > 3.0 * std::max(raw_sd, 0.5);
+            const double noise = std::max(raw_sd, 0.5), height = sign * c.amplitude;
+            return height > 3.0 * noise && !(c.sigma >= c.radius && height < 30.0 * noise);
         };
         auto fit_group = [&](std::vector<int> members, const std::vector<Disc>& fixed,
                              const std::vector<Exclusion>& excluded, const Disc* from = nullptr) {
