@@ -30,14 +30,24 @@ double bessel_i0_scaled(double x) {
 }  // namespace
 
 namespace normal_table {
-double cdf[size];
-double pdf[size];
+Interval intervals[size - 1];
 namespace {
+// The cubic Hermite interpolant of values f0, f1 and slopes (per unit u) m0, m1 on an
+// interval of width step, in monomial form in x = (u - u0) / step.
+void hermite(double f0, double f1, double m0, double m1, double* c) {
+    const double d0 = step * m0, d1 = step * m1;
+    c[0] = f0;
+    c[1] = d0;
+    c[2] = 3.0 * (f1 - f0) - 2.0 * d0 - d1;
+    c[3] = 2.0 * (f0 - f1) + d0 + d1;
+}
 const bool filled = [] {
-    for (int i = 0; i < size; ++i) {
-        const double u = -limit + i * step;
-        cdf[i] = 0.5 * std::erfc(-u / std::sqrt(2.0));
-        pdf[i] = std::exp(-0.5 * u * u) / std::sqrt(2.0 * constants::pi);
+    auto cdf = [](double u) { return 0.5 * std::erfc(-u / std::sqrt(2.0)); };
+    auto pdf = [](double u) { return std::exp(-0.5 * u * u) / std::sqrt(2.0 * constants::pi); };
+    for (int i = 0; i + 1 < size; ++i) {
+        const double u0 = -limit + i * step, u1 = u0 + step;
+        hermite(cdf(u0), cdf(u1), pdf(u0), pdf(u1), intervals[i].cdf);
+        hermite(pdf(u0), pdf(u1), -u0 * pdf(u0), -u1 * pdf(u1), intervals[i].pdf);
     }
     return true;
 }();

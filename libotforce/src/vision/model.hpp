@@ -18,8 +18,13 @@ enum class Shape {
 double blurred_shape_exact(Shape shape, double rho, double radius, double sigma);
 
 // The standard normal CDF and density at u, from a table with cubic Hermite interpolation
-// (error below 1e-9): the fitter evaluates them for every pixel of every iteration, so
-// they are inline.
+// (error at most 1.4e-9 in the CDF and 3e-9 in the density, on a grid of 2e6 points): the
+// fitter evaluates them for every pixel of every iteration, so they are inline. Each
+// interval's two Hermite cubics (values and slopes at both ends: the CDF's slope is the
+// pdf, the pdf's is -u pdf) are stored as monomial coefficients in x, the position within
+// the interval, on one 64-byte line: a pixel reads one line and evaluates two polynomials
+// by Horner's rule. (Evaluated in the Hermite basis they were 29 % of the fits'
+// instructions on bulk_water.)
 struct NormalAt {
     double cdf;
     double pdf;
@@ -28,9 +33,12 @@ struct NormalAt {
 namespace normal_table {
 constexpr double step = 1.0 / 32.0;
 constexpr double limit = 9.0;  // Phi(-9) < 1e-18
-constexpr int size = static_cast<int>(2 * limit / step) + 1;
-extern double cdf[size];  // filled once, when the library loads
-extern double pdf[size];
+constexpr int size = static_cast<int>(2 * limit / step) + 1;  // knots
+struct alignas(64) Interval {
+    double cdf[4];  // c0 + c1 x + c2 x^2 + c3 x^3
+    double pdf[4];
+};
+extern Interval intervals[size - 1];  // filled once, when the library loads
 }  // namespace normal_table
 
 inline NormalAt normal_at(double u) {
@@ -40,15 +48,10 @@ inline NormalAt normal_at(double u) {
     const double position = (u + t::limit) * (1.0 / t::step);
     int i = static_cast<int>(position);
     if (i > t::size - 2) i = t::size - 2;
-    const double x = position - i, h = t::step;
-    // Cubic Hermite: values and slopes at both ends (the CDF's slope is the pdf, the pdf's
-    // slope is -u pdf).
-    const double h00 = (1 + 2 * x) * (1 - x) * (1 - x), h10 = x * (1 - x) * (1 - x);
-    const double h01 = x * x * (3 - 2 * x), h11 = x * x * (x - 1);
-    const double u0 = -t::limit + i * h, u1 = u0 + h;
-    const double p0 = t::pdf[i], p1 = t::pdf[i + 1];
-    return {h00 * t::cdf[i] + h10 * h * p0 + h01 * t::cdf[i + 1] + h11 * h * p1,
-            h00 * p0 - h10 * h * u0 * p0 + h01 * p1 - h11 * h * u1 * p1};
+    const double x = position - i;
+    const t::Interval& c = t::intervals[i];
+    return {c.cdf[0] + x * (c.cdf[1] + x * (c.cdf[2] + x * c.cdf[3])),
+            c.pdf[0] + x * (c.pdf[1] + x * (c.pdf[2] + x * c.pdf[3]))};
 }
 
 // The dome's edge blurred along the radius, g(v) = E[sqrt(max(0, v - T))] with T standard
