@@ -96,10 +96,11 @@ START_TEST(re_trapping_after_an_escape_is_not_contact) {
 }
 END_TEST
 
-// The whole experiment, two trials (each is slow under the sanitizers). The bead is solid,
-// so measured against the specimen as it is it never penetrates anything (the world stops
-// it at contact); against the scene the trial began with, it ran 1.7-3.5 um into where an
-// obstacle had been.
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+// The whole experiment, two trials (each is slow under the sanitizers, so not built there).
+// The bead is solid, so measured against the specimen as it is it never penetrates anything
+// (the world stops it at contact); against the scene the trial began with, it ran 1.7-3.5 um
+// into where an obstacle had been.
 //
 // Seed 1 under V+H+F: a bead pressed against a sphere climbs it (the axial stiffness is a
 // quarter of the lateral), and the hand feels the trap's pull on it as an upward push; with
@@ -123,6 +124,7 @@ START_TEST(a_re_trap_focuses_on_the_bead_where_it_lies) {
     ck_assert_int_le(t.escapes, 30);
 }
 END_TEST
+#endif
 
 int main() {
     Suite* suite = suite_create("sim_experiments");

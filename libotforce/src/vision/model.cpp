@@ -83,9 +83,9 @@ double slope[size];
 
 // g(v) and g'(v) with w = y^2 in g = integral of sqrt(w) phi(v - w) dw: the integrands
 // 2 y^2 phi(v - y^2) and -2 y^2 (v - y^2) phi(v - y^2) are smooth, so Simpson converges.
-// Filled on the first fit, not when the library loads: 59 million instructions that a
-// calibration tool, which never fits a disc, paid at every start (two thirds of
-// `otf-calibrate --version`).
+// Filled by the first dome fit or dome profile, not when the library loads: 59 million
+// instructions (10 ms) that a calibration tool, which never fits a disc, paid at every
+// start (two thirds of `otf-calibrate --version`), and a camera of discs never needs.
 void prepare_dome_table() {
     static std::once_flag once;
     std::call_once(once, [] {
