@@ -71,7 +71,9 @@ public:
     }
 
 private:
-    void add_to_the_shared_count() const {
+    // Not inlined: inlined, the compiler folded the loop into one read here and one write
+    // in operator(), and a report that named only the write (1 run in 6) lacked this name.
+    __attribute__((noinline)) void add_to_the_shared_count() const {
         for (int i = 0; i < 1000; ++i) ++*count_;
     }
     int* count_;
