@@ -918,6 +918,7 @@ endforeach()
 # The tools' number reader against strtod, bit for bit.
 add_executable(test_parse_decimal tools/test_parse_decimal.cpp)
 target_link_libraries(test_parse_decimal PRIVATE otf_cli PkgConfig::CHECK Threads::Threads m)
+target_include_directories(test_parse_decimal PRIVATE support)
 add_test(NAME tools.test_parse_decimal COMMAND test_parse_decimal)
 set_tests_properties(tools.test_parse_decimal PROPERTIES LABELS tools)
 # Experiment III's measures against the specimen as it is (tools/sim/experiments.hpp).

@@ -14,6 +14,8 @@
 // Check's macros clash with the C++ headers above, so it comes last.
 #include <check.h>
 
+#include "otf_test.h"
+
 namespace {
 
 std::uint64_t bits(double v) {
@@ -93,9 +95,5 @@ int main() {
     tcase_add_test(tc, any_other_byte_among_digits_is_refused);
     tcase_add_test(tc, random_decimals_read_as_strtod_reads_them);
     suite_add_tcase(suite, tc);
-    SRunner* runner = srunner_create(suite);
-    srunner_run_all(runner, CK_NORMAL);
-    const int failed = srunner_ntests_failed(runner);
-    srunner_free(runner);
-    return failed == 0 ? 0 : 1;
+    return otf_test_run(suite);
 }

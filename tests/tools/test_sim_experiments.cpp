@@ -140,9 +140,5 @@ int main() {
     tcase_add_test(tc, a_re_trap_focuses_on_the_bead_where_it_lies);
 #endif
     suite_add_tcase(suite, tc);
-    SRunner* runner = srunner_create(suite);
-    srunner_run_all(runner, CK_NORMAL);
-    const int failed = srunner_ntests_failed(runner);
-    srunner_free(runner);
-    return failed == 0 ? 0 : 1;
+    return otf_test_run(suite);
 }
