@@ -12,7 +12,7 @@
 // Check's macros clash with the C++ headers above, so it (and the test helpers) come last.
 #include <check.h>
 
-#include "otf_test.h"
+#include "synthetic.h"
 
 namespace {
 
@@ -21,8 +21,8 @@ namespace table = otf::vision::normal_table;
 double phi(double u) { return 0.5 * std::erfc(-u / std::sqrt(2.0)); }
 double density(double u) { return std::exp(-0.5 * u * u) / std::sqrt(2.0 * M_PI); }
 
-// A frame of a background with Gaussian noise (Box-Muller on the test generator) and,
-// if `radius` > 0, one blurred bright disc rendered by the library's camera.
+// A frame of a background with Gaussian noise or, if `radius` > 0, one blurred bright disc
+// rendered by the library's camera.
 std::vector<std::uint16_t> frame(int side, double radius, double snr, std::uint64_t seed) {
     std::vector<std::uint16_t> pixels(static_cast<std::size_t>(side) * side);
     if (radius > 0) {
@@ -40,11 +40,7 @@ std::vector<std::uint16_t> frame(int side, double radius, double snr, std::uint6
         return pixels;
     }
     otf_test_rng rng{seed};
-    for (std::uint16_t& p : pixels) {
-        const double u1 = otf_test_uniform(&rng, 1e-12, 1.0), u2 = otf_test_uniform(&rng, 0.0, 1.0);
-        p = static_cast<std::uint16_t>(std::lround(1000.0 + 20.0 * std::sqrt(-2.0 * std::log(u1)) *
-                                                              std::cos(2.0 * M_PI * u2)));
-    }
+    for (std::uint16_t& p : pixels) p = static_cast<std::uint16_t>(std::lround(1000.0 + 20.0 * otf_test_normal(&rng)));
     return pixels;
 }
 

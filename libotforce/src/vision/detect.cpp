@@ -947,11 +947,12 @@ Detector::Detection Detector::detect_in(const FrameView& raw, const Prior* prior
         }
     } else {
         constexpr double start_sigma = 1.2;  // the fit's starting PSF s.d.
+        // A disc's height in units of the raw noise (floored at half a level).
+        auto height_in_noise = [&](const Disc& c) { return sign * c.amplitude / std::max(raw_sd, 0.5); };
         // A sphere must stand out of the raw noise, lie in the frame and in the radius range
         // (give or take 10 % or 0.5 px: a bead at the range's end is not dropped for noise).
         auto plausible = [&](const Disc& c) {
-            return sign * c.amplitude > 3.0 * std::max(raw_sd, 0.5) && in_range(c.radius) && in_frame(c.x, c.y) &&
-                   c.sigma < c.radius;
+            return height_in_noise(c) > 3.0 && in_range(c.radius) && in_frame(c.x, c.y) && c.sigma < c.radius;
         };
         auto start_of = [&](int i) {
             const Seed& sd = seeds[i];
@@ -1008,9 +1009,9 @@ Detector::Detection Detector::detect_in(const FrameView& raw, const Prior* prior
         // and blur trade off along a flat valley: on beads_large2 they were most of the
         // fits that ran to the cap). Not the radius range, nor the blur of a bright disc: a
         // 1.5-2 px bead's fit crosses them on its way to R^2 0.98.
-        const std::function<bool(const Disc&)> stands_out = [&](const Disc& c) {
-            const double noise = std::max(raw_sd, 0.5), height = sign * c.amplitude;
-            return height > 3.0 * noise && !(c.sigma >= c.radius && height < 30.0 * noise);
+        const std::function<bool(const Disc&)> worth_fitting = [&](const Disc& c) {
+            const double height = height_in_noise(c);
+            return height > 3.0 && !(c.sigma >= c.radius && height < 30.0);
         };
         auto fit_group = [&](std::vector<int> members, const std::vector<Disc>& fixed,
                              const std::vector<Exclusion>& excluded, const Disc* from = nullptr) {
@@ -1027,7 +1028,7 @@ Detector::Detection Detector::detect_in(const FrameView& raw, const Prior* prior
                     }
                     windows.push_back(window(seeds[i]));
                 }
-                fit = fit_discs(frame, start, windows, background, fixed, excluded, stands_out);
+                fit = fit_discs(frame, start, windows, background, fixed, excluded, worth_fitting);
                 std::vector<int> kept_members;
                 for (std::size_t k = 0; k < members.size(); ++k)
                     if (fit.converged && plausible(fit.discs[k].disc)) kept_members.push_back(members[k]);
