@@ -5,6 +5,7 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <unordered_map>
 
 #include "core/error.hpp"
 #include "vision/assignment.hpp"
@@ -99,11 +100,24 @@ std::size_t Tracker::update(const std::vector<otf_sphere>& detections, const Bea
     const double gate = options_.max_step_px;
     std::vector<int> parent(static_cast<std::size_t>(nt + nd));
     std::iota(parent.begin(), parent.end(), 0);
-    for (int i = 0; i < nt; ++i)
-        for (int j = 0; j < nd; ++j)
-            if (distance(px[i], py[i], detections[j].x_px, detections[j].y_px) <= gate) {
-                parent[find_root(parent, i)] = find_root(parent, nt + j);
+    // The detections by cells of the gate's size: a track's candidates are in its own cell
+    // and the 8 around it, so gating is O(tracks + detections), not their product (600
+    // spheres a frame took 360 000 distances).
+    auto cell_of = [gate](double v) { return static_cast<long long>(std::floor(std::clamp(v / gate, -1e15, 1e15))); };
+    std::unordered_map<long long, std::vector<int>> cells;
+    auto key = [](long long cx, long long cy) { return cx * 2000003LL + cy; };
+    for (int j = 0; j < nd; ++j) cells[key(cell_of(detections[j].x_px), cell_of(detections[j].y_px))].push_back(j);
+    for (int i = 0; i < nt; ++i) {
+        const long long cx = cell_of(px[i]), cy = cell_of(py[i]);
+        for (long long y = cy - 1; y <= cy + 1; ++y)
+            for (long long x = cx - 1; x <= cx + 1; ++x) {
+                const auto it = cells.find(key(x, y));
+                if (it == cells.end()) continue;
+                for (int j : it->second)
+                    if (distance(px[i], py[i], detections[j].x_px, detections[j].y_px) <= gate)
+                        parent[find_root(parent, i)] = find_root(parent, nt + j);
             }
+    }
     std::vector<int> match(static_cast<std::size_t>(nt), -1);
     std::vector<char> claimed(static_cast<std::size_t>(nd), 0);
     std::vector<std::vector<int>> cluster_rows(nt + nd), cluster_cols(nt + nd);
