@@ -815,6 +815,14 @@ otf_tool_test(vision_contrast_forced 0 "^0 spheres"
   sh -c "\"$1\" detect \"$2/dark-disc.png\" --contrast bright" sh ${VISION} ${VISION_WORK})
 set_tests_properties(tools.vision_contrast_forced PROPERTIES DEPENDS tools.vision_model_dark-disc)
 otf_tool_test(vision_bad_contrast 2 "--contrast takes auto, bright, dark or ring" ${VISION} detect x.png --contrast pale)
+otf_tool_test(vision_bad_refine 2 "--refine takes profile or radial, not 'fast'" ${VISION} detect x.png --refine fast)
+otf_tool_test(vision_track_bad_refine 2 "--refine takes profile or radial, not .pale." ${VISION} track x.png --refine pale)
+# Without a fit, the stack's bead where the fit finds it (30.2, 31.2, 32.2 px), flagged
+# unfitted in the JSON.
+otf_tool_test(vision_stack_track_radial 0 "^0,1,unknown,30\\.[12][0-9]*,.*\n1,1,unknown,31\\.[12][0-9]*,.*\n2,1,unknown,32\\.[12]"
+  ${VISION} track ${STACKS}/bead_3pages.tif --csv --refine radial)
+otf_tool_test(vision_detect_radial_flagged 0 "\"x_px\":32\\.[12][0-9]*,.*\"fitted\":false"
+  ${VISION} detect ${STACKS}/bead_3pages.tif --page 2 --json --refine radial)
 otf_tool_test(vision_bad_threshold 2 "--threshold takes a pixel value of 0 or more" ${VISION} detect x.png --threshold -1)
 otf_tool_test(vision_render_jpeg_16bit 2 "cannot hold 16-bit pixels" ${VISION} render ${VISION_DATA}/scene.json -o ${VISION_WORK}/x.jpg)
 otf_tool_test(vision_render_jpeg_8bit 0 "x8\\.jpg: 200 x 160 px, 3 spheres, bright-disc, SNR 20, seed 1, 8 bit"

@@ -568,7 +568,8 @@ static const field_t vision_option_fields[] = {
     FIELD(otf_vision_options, threshold, F_DOUBLE),
     FIELD(otf_vision_options, classify_channel, F_INT32),
     FIELD(otf_vision_options, class_contrast, F_DOUBLE),
-    FIELD(otf_vision_options, contrast, F_INT32), {NULL, 0, F_DOUBLE}};
+    FIELD(otf_vision_options, contrast, F_INT32),
+    FIELD(otf_vision_options, refine, F_INT32), {NULL, 0, F_DOUBLE}};
 static const field_t render_option_fields[] = {
     FIELD(otf_render_options, pixel_format, F_INT32),
     FIELD(otf_render_options, snr, F_DOUBLE),
@@ -707,7 +708,10 @@ static void cmd_constants(const args_t *a, mxArray *out[]) {
         {"TELEOP_TRAVEL_CLAMPED", OTF_TELEOP_TRAVEL_CLAMPED},
         {"PIXEL_GRAY8", OTF_PIXEL_GRAY8}, {"PIXEL_GRAY16", OTF_PIXEL_GRAY16},
         {"SPHERE_UNKNOWN", OTF_SPHERE_UNKNOWN}, {"SPHERE_ANCHOR", OTF_SPHERE_ANCHOR},
-        {"SPHERE_MOBILE", OTF_SPHERE_MOBILE}};
+        {"SPHERE_MOBILE", OTF_SPHERE_MOBILE},
+        {"CONTRAST_AUTO", OTF_CONTRAST_AUTO}, {"CONTRAST_BRIGHT", OTF_CONTRAST_BRIGHT},
+        {"CONTRAST_DARK", OTF_CONTRAST_DARK}, {"CONTRAST_RING", OTF_CONTRAST_RING},
+        {"REFINE_PROFILE", OTF_REFINE_PROFILE}, {"REFINE_RADIAL", OTF_REFINE_RADIAL}};
     const int n = (int)(sizeof c / sizeof c[0]);
     const char *names[sizeof c / sizeof c[0]];
     int i;

@@ -8,12 +8,13 @@
  * the same frames.
  * usage: bench_vision [--snr S] [--frames N] [--repeat N] [--seed N] [--size PX] [--write DIR]
  *                     [--hot-pixels F] [--model M] [--bits 8|16] [--crowd N --cluster K]
- *                     [--radius R]
+ *                     [--radius R] [--refine profile|radial]
  *   --repeat N times each frame's detection N times (the first result is scored).
  *   --hot-pixels F saturates a fraction F of the pixels (a camera's hot pixels and cosmic
  *   rays), to compare the time and the scores with the clean frames of the same seed.
  *   --model: bright-disc (default), dark-disc, dark-ring, bright-ring or dome.
  *   --radius R: spheres of radius R +- 10 % instead of 8-10 px (crowds).
+ *   --refine radial: no profile fit (OTF_REFINE_RADIAL).
  * bench_vision --render times the synthetic camera on the simulated rig's frame (384 x 384,
  * the default specimen); bench_vision --roi times one trapped bead in a 64 x 64 region of
  * interest, detected afresh and followed (otf_vision_detect_roi). */
@@ -165,6 +166,8 @@ static int bench_roi(int frames, int rig_range) {
 int main(int argc, char **argv) {
     double snr = 20.0, total_s = 0.0, total_process_s = 0.0, hot_fraction = 0.0, radius = 0.0;
     int frames = 5, seed = 1, repeat = 1, i, f, rep, model = OTF_MODEL_BRIGHT_DISC, bits = 16;
+    int32_t refine = OTF_REFINE_PROFILE;
+    otf_vision_options vo;
     int32_t size = 1024;
     size_t crowd = 0, cluster = 1;
     const char *dir = NULL;
@@ -191,6 +194,8 @@ int main(int argc, char **argv) {
         else if (strcmp(argv[i], "--crowd") == 0) crowd = (size_t)atoi(argv[i + 1]);
         else if (strcmp(argv[i], "--cluster") == 0) cluster = (size_t)atoi(argv[i + 1]);
         else if (strcmp(argv[i], "--radius") == 0) radius = atof(argv[i + 1]);
+        else if (strcmp(argv[i], "--refine") == 0 && strcmp(argv[i + 1], "profile") == 0) refine = OTF_REFINE_PROFILE;
+        else if (strcmp(argv[i], "--refine") == 0 && strcmp(argv[i + 1], "radial") == 0) refine = OTF_REFINE_RADIAL;
         else { fprintf(stderr, "bench_vision: unknown option %s\n", argv[i]); return 2; }
     }
     if (crowd > MAX_SPHERES || (bits != 8 && bits != 16)) { fprintf(stderr, "bench_vision: bad options\n"); return 2; }
@@ -199,8 +204,10 @@ int main(int argc, char **argv) {
     truth = malloc(MAX_SPHERES * sizeof *truth);
     found = malloc(2 * MAX_SPHERES * sizeof *found);
     match = malloc(MAX_SPHERES * sizeof *match);
+    otf_vision_options_init(&vo, sizeof vo);
+    vo.refine = refine;
     if (pixels == NULL || pixels8 == NULL || truth == NULL || found == NULL || match == NULL ||
-        otf_vision_new(&vision, NULL) != OTF_OK)
+        otf_vision_new(&vision, &vo) != OTF_OK)
         return 1;
     otf_render_options_init(&ro, sizeof ro);
     ro.snr = snr;
@@ -272,12 +279,12 @@ int main(int argc, char **argv) {
         crb = otf_model_crb_px(&one, radius > 0 ? radius : 9.0);
     }
     /* RMS centre error is per coordinate (x and y pooled), as trackpy reports it. */
-    printf("{\"model\": %d, \"bits\": %d, \"snr\": %g, \"hot_pixels\": %g, \"frames\": %d, \"size_px\": %d, "
+    printf("{\"model\": %d, \"refine\": %d, \"bits\": %d, \"snr\": %g, \"hot_pixels\": %g, \"frames\": %d, \"size_px\": %d, "
            "\"spheres\": %zu, \"recall\": %.4f, \"precision\": %.4f, "
            "\"centre_rms_isolated_px\": %.4f, \"centre_rms_touching_px\": %.4f, \"crb_isolated_px\": %.4f, "
            "\"radius_rms_px\": %.4f, \"mean_sigma_px\": %.4f, \"classification\": %.4f, "
            "\"ms_per_frame\": %.2f, \"ms_per_frame_all_threads\": %.2f}\n",
-           model, bits, snr, hot_fraction, frames, (int)size, n_truth, (double)n_matched / (double)n_truth,
+           model, (int)refine, bits, snr, hot_fraction, frames, (int)size, n_truth, (double)n_matched / (double)n_truth,
            n_found ? (double)n_matched / (double)n_found : 0.0,
            sqrt(se_iso / (2.0 * (double)(n_iso ? n_iso : 1))),
            sqrt(se_touch / (2.0 * (double)(n_touch ? n_touch : 1))), crb,

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Real frames from other groups (tests/data/real/README.md): otf-vision beside each
 reference (manual counts, a published track, the reference method's own positions) and
-beside trackpy with numba, on the same frames. Times are CPU time of the thread doing
-the work: otf-vision's detect_ms (the library call), time.thread_time() around trackpy.
+beside trackpy with numba, on the same frames, with otf-vision's default profile fit and
+without it (--refine radial). Times are CPU time of the thread doing the work:
+otf-vision's detect_ms (the library call), time.thread_time() around trackpy.
 
 The peers are installed into a virtual environment that this script creates (pip from
 PyPI; compare_peers.py's). Prints one JSON object; --markdown also prints the README table.
@@ -81,9 +82,14 @@ def run(vision, data):
         a = np.array([[s["x_px"], s["y_px"]] for s in o["spheres"]]).reshape(-1, 2)
         b = f[["x", "y"]].to_numpy()
         matched, rms = compare_positions(a, b, 3.0)
+        fast = ours(vision, ["detect", path, "--refine", "radial"])
+        c = np.array([[s["x_px"], s["y_px"]] for s in fast["spheres"]]).reshape(-1, 2)
+        fast_matched, fast_rms = compare_positions(c, b, 3.0)
         rows.append({"ours": len(a), "trackpy": len(b), "matched": matched, "rms_px": rms,
                      "ours_ms": o["detect_ms"], "trackpy_ms": ms,
-                     "models": sorted({s["model"] for s in o["spheres"]})})
+                     "models": sorted({s["model"] for s in o["spheres"]}),
+                     "ours_radial": {"count": len(c), "matched": fast_matched, "rms_px": fast_rms,
+                                     "ms": fast["detect_ms"]}})
     report["bulk_water"] = rows
 
     # Bright-field rings: trackpy's brightfield example (Rinaldin et al., Soft Matter 2019),
@@ -115,7 +121,8 @@ def run(vision, data):
     for name, counts in MANUAL.items():
         path = os.path.join(data, name)
         entry = {"manual_mean": float(np.mean(counts)), "manual_sd": float(np.std(counts, ddof=1))}
-        for label, extra in (("defaults", []), ("min_radius_1.5", ["--min-radius-px", "1.5"])):
+        for label, extra in (("defaults", []), ("min_radius_1.5", ["--min-radius-px", "1.5"]),
+                             ("radial", ["--refine", "radial"])):
             o = ours(vision, ["detect", path, *extra])
             kinds = [s["kind"] for s in o["spheres"]]
             entry["ours_" + label] = {"count": len(kinds), "bright_class": kinds.count("anchor"),
@@ -195,7 +202,27 @@ def markdown(report):
                  f"(about the mean offset {f(o.get('rms_about_offset_px'), 2)}); trackpy "
                  f"{f(p.get('rms_px'), 2)} ({f(p.get('rms_about_offset_px'), 2)}) | "
                  f"{f(o['ms'], 1)} / {f(p['ms'], 1)} |")
+    lines += ["", "| crowded frame | otf-vision --refine radial | ms/frame: --refine radial / profile (default) / trackpy |",
+              "|---|---|---|"]
+    for i, r in enumerate(report["bulk_water"]):
+        q = r["ours_radial"]
+        lines.append(f"| bulk_water {i} | {q['count']}, {q['matched']} within 3 px of trackpy's, RMS "
+                     f"{f(q['rms_px'], 3)} px | {f(q['ms'], 1)} / {f(r['ours_ms'], 1)} / {f(r['trackpy_ms'], 1)} |")
+    for name, e in report["beads"].items():
+        q = e["ours_radial"]
+        lines.append(f"| {name} | {q['count']} (bright class {q['bright_class']}; manual {e['manual_mean']:.1f}) | "
+                     f"{f(q['ms'], 1)} / {f(e['ours_defaults']['ms'], 1)} / {f(e['trackpy_defaults']['ms'], 1)} |")
     return "\n".join(lines)
+
+
+def speed(report):
+    """Per crowded frame, otf-vision's time over trackpy's, with and without the fit."""
+    rows = [(f"bulk_water {i}", r["ours_ms"], r["ours_radial"]["ms"], r["trackpy_ms"])
+            for i, r in enumerate(report["bulk_water"])]
+    rows += [(name, e["ours_defaults"]["ms"], e["ours_radial"]["ms"], e["trackpy_defaults"]["ms"])
+             for name, e in report["beads"].items()]
+    return {name: {"profile_over_trackpy": profile / peer, "radial_over_trackpy": radial / peer}
+            for name, profile, radial, peer in rows}
 
 
 def main():
@@ -208,6 +235,10 @@ def main():
     args = parser.parse_args()
     ensure_venv(os.path.abspath(args.venv))
     report = run(os.path.abspath(args.vision), os.path.abspath(args.data))
+    report["speed_on_crowded_frames"] = speed(report)
+    slower = [name for name, r in report["speed_on_crowded_frames"].items() if r["radial_over_trackpy"] > 1.0]
+    if slower:
+        print(f"compare_real.py: --refine radial was slower than trackpy on {', '.join(slower)}", file=sys.stderr)
     print(json.dumps(report, indent=1))
     if args.markdown:
         print()

@@ -1,5 +1,6 @@
 // libFuzzer target: sphere detection and tracking on arbitrary frames. The first bytes
-// choose the size and the pixel format; the rest are the pixels. Every detection must be
+// choose the size, the pixel format and the refinement (a fit or none); the rest are the
+// pixels. Every detection must be
 // finite and lie on the frame.
 #include <cmath>
 #include <cstdint>
@@ -20,6 +21,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     otf_vision_options_init(&opts, sizeof opts);
     opts.min_radius_px = 2;
     opts.max_radius_px = 20;
+    opts.refine = data[2] & 2 ? OTF_REFINE_RADIAL : OTF_REFINE_PROFILE;
     if (otf_vision_new(&vision, &opts) != OTF_OK) std::abort();
     size_t count = 0;
     if (otf_vision_detect(&count, vision, frame.data(), width, height, static_cast<size_t>(width) * (wide ? 2 : 1),

@@ -35,6 +35,33 @@ done
 # Dark particles: trackpy's walkthrough finds 535-560 with minmass 20 on these frames.
 set -- $(count bulk_water_000.png); within "$1" 480 800 "bulk_water_000 count"
 grep -q ",dark-disc," "$work/out.csv" || fail "bulk_water_000: not found as dark discs"
+# Without a fit (--refine radial), the same limits; and the spheres both find (within 3 px)
+# where the fit puts them: 80 % within 1 px on the shallow dark particles (85 % measured),
+# 90 % on beads_large2 (97 %).
+# agree FITTED.csv RADIAL.csv: the percentage of the radial detections paired within 3 px
+# that lie within 1 px
+agree() {
+  awk -F, 'FNR == 1 { next } FNR == NR { x[++n] = $4; y[n] = $5; next }
+    { best = 1e9; for (k = 1; k <= n; k++) { d = ($4 - x[k])^2 + ($5 - y[k])^2; if (d < best) best = d }
+      if (best < 9) { paired++; if (best < 1) within1++ } }
+    END { print int(100 * within1 / (paired ? paired : 1)) }' "$1" "$2"
+}
+set -- $(count beads_large1.png --refine radial); within "$2" 89 109 "beads_large1 bright class, radial"; within "$1" 89 128 "beads_large1 count, radial"
+set -- $(count beads_ch3.png --refine radial); within "$2" 377 462 "beads_ch3 bright class, radial"; within "$1" 377 545 "beads_ch3 count, radial"
+for frame in bulk_water_000 beads_large2; do
+  count $frame.png > /dev/null
+  cp "$work/out.csv" "$work/fitted.csv"
+  set -- $(count $frame.png --refine radial)
+  awk -F, 'NR > 1 && int($NF / 4) % 2 == 0 { bad++ } END { exit bad > 0 }' "$work/out.csv" ||
+    fail "$frame, radial: detections not flagged as unfitted (flag 4)"
+  if [ $frame = bulk_water_000 ]; then
+    within "$1" 480 800 "$frame count, radial"; least=80
+    grep -q ",dark-disc," "$work/out.csv" || fail "$frame, radial: not found as dark discs"
+  else
+    within "$2" 655 802 "$frame bright class, radial"; within "$1" 655 947 "$frame count, radial"; least=90
+  fi
+  within "$(agree "$work/fitted.csv" "$work/out.csv")" $least 100 "$frame: radial centres within 1 px of the fitted ones (%)"
+done
 # The trapped bead: found in every one of the 40 frames, within 1.5 px of the published
 # track (MATLAB's 1-based pixels), as a dark-centre ring.
 "$tool" track "$data/trapped_bead_40.tif" --csv > "$work/track.csv" 2> "$work/err" || fail "track: exit $?"

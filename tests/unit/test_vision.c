@@ -472,7 +472,8 @@ START_TEST(bad_options_make_no_handle) {
     REFUSED(min_radius_px, 1.4, OTF_E_DOMAIN, "radius range");
     REFUSED(max_radius_px, 1.9, OTF_E_DOMAIN, "radius range");
     REFUSED(contrast, 4, OTF_E_INVALID_ARG, "contrast");
-    REFUSED(reserved1, 1, OTF_E_INVALID_ARG, "reserved1");
+    REFUSED(refine, 2, OTF_E_INVALID_ARG, "refine");
+    REFUSED(refine, -1, OTF_E_INVALID_ARG, "OTF_REFINE_PROFILE");
     REFUSED(max_radius_px, 500.0, OTF_E_DOMAIN, "radius range");
     REFUSED(max_radius_px, INFINITY, OTF_E_INVALID_ARG, "max_radius_px");
     REFUSED(threshold_policy, 7, OTF_E_INVALID_ARG, "threshold_policy");
@@ -559,6 +560,18 @@ START_TEST(bad_render_input_writes_nothing) {
 END_TEST
 
 
+/* A frame of one species (kind mobile) in o's model: 4 spheres in touching pairs, then 3
+ * isolated ones (otf_scene_make); returns their number. */
+static size_t one_species_frame(uint16_t *frame, otf_sphere *scene, otf_render_options *o, uint64_t seed) {
+    otf_test_rng rng = {seed};
+    const size_t n = otf_scene_make(scene, &rng, SIDE, SIDE, 3, 2);
+    size_t k;
+    for (k = 0; k < n; ++k) scene[k].kind = OTF_SPHERE_MOBILE;
+    o->seed = seed;
+    render(frame, o, scene, n);
+    return n;
+}
+
 /* Each image model, rendered with its known truth (isolated spheres and touching pairs,
  * one species), is found whole: recall and precision 1, radius RMS <= 0.2 px, and where
  * the profile is fitted (discs, domes) a centre RMS within 1.5 x the Cramer-Rao bound of an
@@ -580,14 +593,10 @@ START_TEST(every_image_model_known_truth) {
     crb = otf_model_crb_px(&o, 9.0);
     OTF_ASSERT_OK(otf_vision_new(&vision, NULL));
     for (f = 0; f < 6; ++f) {
-        otf_test_rng rng = {700 + f};
         otf_sphere scene[16], found[MAX_FOUND];
         int match[16];
-        size_t n = otf_scene_make(scene, &rng, SIDE, SIDE, 3, 2), count;
-        for (k = 0; k < n; ++k) scene[k].kind = OTF_SPHERE_MOBILE;
-        o.seed = 700 + f;
-        render(frame, &o, scene, n);
-        count = detect16(found, vision, frame);
+        const size_t n = one_species_frame(frame, scene, &o, 700 + f);
+        const size_t count = detect16(found, vision, frame);
         otf_scene_match(match, scene, n, found, count);
         n_total += n;
         n_found += count;
@@ -612,6 +621,79 @@ START_TEST(every_image_model_known_truth) {
     else
         ck_assert_msg(sqrt(se_iso / (2.0 * n_iso)) <= 1.5 * crb, "model %d: centre RMS %.4f px, CRB %.4f px", model,
                       sqrt(se_iso / (2.0 * n_iso)), crb);
+    otf_vision_free(vision);
+}
+END_TEST
+
+/* Without a fit (OTF_REFINE_RADIAL: the brightness centre and the half-height edge), on
+ * bright and dark discs at SNR 20 and bright discs in 8 bits at SNR 10: recall and
+ * precision >= 0.98; every detection flagged OTF_SPHERE_NO_FIT with its disc model; radius
+ * RMS <= 0.2 px (0.03-0.07 measured); isolated centres within 2 x the CRB (1.3-1.6 x), their
+ * sigma_px within a factor 1.25 of the errors (0.95-1.02; without the plateau's shot noise
+ * 1.34 on bright discs); touching pairs within 0.25 px (their neighbour's blur is not
+ * modelled: 0.09-0.15 px; 0.37-0.48 if the pixels left were not symmetric). */
+START_TEST(without_a_fit_known_truth) {
+    static uint16_t frame[SIDE * SIDE];
+    static unsigned char frame8[SIDE * SIDE];
+    const int model = _i == 1 ? OTF_MODEL_DARK_DISC : OTF_MODEL_BRIGHT_DISC, eight_bit = _i == 2;
+    otf_vision *vision = NULL;
+    otf_vision_options vo;
+    double se_iso = 0, se_touch = 0, se_r = 0, sigma2 = 0, crb;
+    size_t n_iso = 0, n_touch = 0, n_total = 0, n_found = 0, n_matched = 0, f, k, i;
+    otf_render_options o = render_options(eight_bit ? 10 : 20, 1);
+    o.model = model;
+    if (model == OTF_MODEL_DARK_DISC) o.background_e = 4000;
+    if (eight_bit) o.gain_adu_per_e = 200.0 / (o.background_e + 3.0 * o.snr * sqrt(o.background_e + 25.0));
+    crb = otf_model_crb_px(&o, 9.0);
+    OTF_ASSERT_OK(otf_vision_options_init(&vo, sizeof vo));
+    vo.refine = OTF_REFINE_RADIAL;
+    OTF_ASSERT_OK(otf_vision_new(&vision, &vo));
+    for (f = 0; f < 12; ++f) {
+        otf_sphere scene[16], found[MAX_FOUND];
+        int match[16];
+        const size_t n = one_species_frame(frame, scene, &o, 1700 + f);
+        size_t count;
+        if (eight_bit) {
+            for (i = 0; i < SIDE * SIDE; ++i) frame8[i] = (unsigned char)(frame[i] > 255 ? 255 : frame[i]);
+            OTF_ASSERT_OK(otf_vision_detect(&count, vision, frame8, SIDE, SIDE, SIDE, OTF_PIXEL_GRAY8));
+            ck_assert_uint_le(count, MAX_FOUND);
+            OTF_ASSERT_OK(otf_vision_spheres(found, MAX_FOUND, vision, sizeof(otf_sphere)));
+        } else {
+            count = detect16(found, vision, frame);
+        }
+        otf_scene_match(match, scene, n, found, count);
+        n_total += n;
+        n_found += count;
+        for (k = 0; k < count; ++k) {
+            ck_assert_int_eq(found[k].model, model);
+            ck_assert(found[k].flags & OTF_SPHERE_NO_FIT);
+        }
+        for (k = 0; k < n; ++k) {
+            const otf_sphere *d;
+            double e2;
+            if (match[k] < 0) continue;
+            d = &found[match[k]];
+            ++n_matched;
+            e2 = pow(d->x_px - scene[k].x_px, 2) + pow(d->y_px - scene[k].y_px, 2);
+            se_r += pow(d->radius_px - scene[k].radius_px, 2);
+            if (k < 4) {
+                se_touch += e2, ++n_touch;
+            } else {
+                ck_assert(isfinite(d->sigma_px));
+                se_iso += e2, ++n_iso;
+                sigma2 += 2.0 * d->sigma_px * d->sigma_px;
+            }
+        }
+    }
+    ck_assert_double_ge((double)n_matched / n_total, 0.98);
+    ck_assert_double_ge((double)n_matched / n_found, 0.98);
+    ck_assert_double_le(sqrt(se_r / n_matched), 0.2);
+    ck_assert_msg(sqrt(se_iso / (2.0 * n_iso)) <= 2.0 * crb, "model %d: centre RMS %.4f px, CRB %.4f px", model,
+                  sqrt(se_iso / (2.0 * n_iso)), crb);
+    ck_assert_double_le(sqrt(se_touch / (2.0 * n_touch)), 0.25);
+    /* the standard errors say what the errors are */
+    ck_assert_double_le(sqrt(se_iso / sigma2), 1.25);
+    ck_assert_double_ge(sqrt(se_iso / sigma2), 1.0 / 1.25);
     otf_vision_free(vision);
 }
 END_TEST
@@ -647,37 +729,47 @@ START_TEST(quantised_eight_bit_clusters) {
 END_TEST
 
 /* A crowded field: 600 beads in clusters of 6 over 1024 x 1024 px (issue 17: a component
- * wider than the largest sphere was skipped whole). Recall and precision >= 0.98. */
+ * wider than the largest sphere was skipped whole). Recall and precision >= 0.98, with the
+ * profile fit and without one. */
 START_TEST(crowded_field_of_600_beads) {
     enum { side = 1024, n_max = 600 };
     static uint16_t frame[side * side];
     static otf_sphere scene[n_max], found[2 * n_max];
     static int match[n_max];
     otf_vision *vision = NULL;
+    otf_vision_options vo;
     otf_test_rng rng = {91};
     otf_render_options o = render_options(20, 91);
     size_t n = otf_crowd_make(scene, &rng, side, side, n_max, 6, 8, 10, 6.0), count, k, matched = 0;
     ck_assert_uint_eq(n, n_max);
     OTF_ASSERT_OK(otf_vision_render(frame, sizeof frame, side, side, side * 2, &o, scene, n, sizeof(otf_sphere)));
-    OTF_ASSERT_OK(otf_vision_new(&vision, NULL));
-    OTF_ASSERT_OK(otf_vision_detect(&count, vision, frame, side, side, side * 2, OTF_PIXEL_GRAY16));
-    ck_assert_uint_le(count, 2 * n_max);
-    OTF_ASSERT_OK(otf_vision_spheres(found, 2 * n_max, vision, sizeof(otf_sphere)));
-    otf_scene_match(match, scene, n, found, count);
-    for (k = 0; k < n; ++k) matched += match[k] >= 0;
-    ck_assert_double_ge((double)matched / n, 0.98);
-    ck_assert_double_ge((double)matched / count, 0.98);
-    otf_vision_free(vision);
+    OTF_ASSERT_OK(otf_vision_options_init(&vo, sizeof vo));
+    /* with the profile fit, then without a fit */
+    for (vo.refine = OTF_REFINE_PROFILE; vo.refine <= OTF_REFINE_RADIAL; ++vo.refine) {
+        OTF_ASSERT_OK(otf_vision_new(&vision, &vo));
+        OTF_ASSERT_OK(otf_vision_detect(&count, vision, frame, side, side, side * 2, OTF_PIXEL_GRAY16));
+        ck_assert_uint_le(count, 2 * n_max);
+        OTF_ASSERT_OK(otf_vision_spheres(found, 2 * n_max, vision, sizeof(otf_sphere)));
+        otf_scene_match(match, scene, n, found, count);
+        for (k = 0, matched = 0; k < n; ++k) matched += match[k] >= 0;
+        ck_assert_double_ge((double)matched / n, 0.98);
+        ck_assert_double_ge((double)matched / count, 0.98);
+        otf_vision_free(vision);
+    }
 }
 END_TEST
 
 /* Uncertainties are real standard errors or NaN with OTF_SPHERE_NO_SIGMA, never 0 or
- * larger than the sphere; the quality is in [0, 1]. Over every model and an 8-bit frame. */
+ * larger than the sphere; the quality is in [0, 1]. Over every model, with the profile fit
+ * and without one. */
 START_TEST(uncertainties_are_honest) {
     static uint16_t frame[SIDE * SIDE];
     int model;
     otf_vision *vision = NULL;
-    OTF_ASSERT_OK(otf_vision_new(&vision, NULL));
+    otf_vision_options vo;
+    OTF_ASSERT_OK(otf_vision_options_init(&vo, sizeof vo));
+    vo.refine = _i; /* the profile fit, then none */
+    OTF_ASSERT_OK(otf_vision_new(&vision, &vo));
     for (model = OTF_MODEL_BRIGHT_DISC; model <= OTF_MODEL_DOME; ++model) {
         otf_test_rng rng = {800 + (uint64_t)model};
         otf_sphere scene[16], found[MAX_FOUND];
@@ -942,6 +1034,42 @@ START_TEST(a_bead_followed_in_its_region) {
 }
 END_TEST
 
+/* Without a fit, a bead is followed in its region as well: found in each of 60 frames
+ * within 0.15 px, flagged unfitted, and found afresh after a jump. */
+START_TEST(a_bead_followed_without_a_fit) {
+    enum { ROI = 64, FRAMES = 60 };
+    static uint16_t frame[ROI * ROI];
+    otf_sphere s = otf_scene_sphere(32.2, 31.7, 8.75, OTF_SPHERE_MOBILE), got;
+    otf_vision *followed = NULL;
+    otf_vision_options vo;
+    otf_vision_roi roi;
+    otf_render_options o = render_options(20, 1);
+    otf_test_rng rng = {12};
+    size_t count;
+    int i;
+    OTF_ASSERT_OK(otf_vision_options_init(&vo, sizeof vo));
+    vo.refine = OTF_REFINE_RADIAL;
+    OTF_ASSERT_OK(otf_vision_new(&followed, &vo));
+    OTF_ASSERT_OK(otf_vision_roi_init(&roi, sizeof roi));
+    roi.single_sphere = 1;
+    for (i = 0; i < FRAMES; ++i) {
+        s.x_px = 32.2 + 0.8 * (s.x_px - 32.2) + 0.3 * otf_test_normal(&rng);
+        s.y_px = 31.7 + 0.8 * (s.y_px - 31.7) + 0.3 * otf_test_normal(&rng);
+        if (i == 30) s.x_px += 12;
+        o.seed = (uint64_t)i + 1;
+        OTF_ASSERT_OK(otf_vision_render(frame, sizeof frame, ROI, ROI, 2 * ROI, &o, &s, 1, sizeof s));
+        OTF_ASSERT_OK(otf_vision_detect_roi(&count, followed, frame, ROI, ROI, 2 * ROI, OTF_PIXEL_GRAY16, &roi));
+        ck_assert_uint_eq(count, 1);
+        OTF_ASSERT_OK(otf_vision_spheres(&got, 1, followed, sizeof got));
+        ck_assert_double_eq_tol(got.x_px, s.x_px, 0.15);
+        ck_assert_double_eq_tol(got.y_px, s.y_px, 0.15);
+        ck_assert(got.flags & OTF_SPHERE_NO_FIT);
+        if (i == 30) s.x_px -= 12;
+    }
+    otf_vision_free(followed);
+}
+END_TEST
+
 int main(void) {
     Suite *suite = suite_create("vision");
     TCase *render_case = tcase_create("renderer");
@@ -963,10 +1091,12 @@ int main(void) {
     tcase_add_loop_test(accuracy, every_image_model_known_truth, 0, 5);
     tcase_add_test(accuracy, quantised_eight_bit_clusters);
     tcase_add_test(accuracy, crowded_field_of_600_beads);
-    tcase_add_test(accuracy, uncertainties_are_honest);
+    tcase_add_loop_test(accuracy, uncertainties_are_honest, OTF_REFINE_PROFILE, OTF_REFINE_RADIAL + 1);
+    tcase_add_loop_test(accuracy, without_a_fit_known_truth, 0, 3);
     tcase_add_test(accuracy, small_beads_with_the_defaults);
     tcase_add_test(accuracy, regions_of_a_frame);
     tcase_add_loop_test(accuracy, a_bead_followed_in_its_region, 0, 5);
+    tcase_add_test(accuracy, a_bead_followed_without_a_fit);
     tcase_add_test(classes, kinds_only_for_separated_classes);
     tcase_add_test(render_case, every_model_renders_its_integral);
     tcase_add_test(classes, classification_from_intensity);

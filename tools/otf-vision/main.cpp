@@ -60,6 +60,10 @@ const char* const usage_text =
     "\n"
     "detection options (detect and track):\n"
     "  --contrast C        auto (default), bright, dark or ring\n"
+    "  --refine M          profile (default): the image model's least-squares fit; radial:\n"
+    "                      no fit, the brightness centre and the half-height edge's radius\n"
+    "                      (4-5 times faster on crowded frames; less precise for touching\n"
+    "                      spheres, and a dome is sized at its half height)\n"
     "  --min-radius-px R   smallest sphere radius (default 2)\n"
     "  --max-radius-px R   largest (default 40)\n"
     "  --threshold V       a fixed pixel threshold instead of the automatic one\n"
@@ -137,7 +141,7 @@ using Vision = std::unique_ptr<otf_vision, decltype(&otf_vision_free)>;
 
 // The options detect and track share.
 const std::vector<std::string> detection_options = {"pixel-size-um", "min-radius-px", "max-radius-px",
-                                                    "threshold", "contrast"};
+                                                    "threshold", "contrast", "refine"};
 
 int32_t contrast_of(const std::string& name) {
     if (name == "auto") return OTF_CONTRAST_AUTO;
@@ -145,6 +149,12 @@ int32_t contrast_of(const std::string& name) {
     if (name == "dark") return OTF_CONTRAST_DARK;
     if (name == "ring") return OTF_CONTRAST_RING;
     throw UsageError("--contrast takes auto, bright, dark or ring, not '" + name + "'");
+}
+
+int32_t refine_of(const std::string& name) {
+    if (name == "profile") return OTF_REFINE_PROFILE;
+    if (name == "radial") return OTF_REFINE_RADIAL;
+    throw UsageError("--refine takes profile or radial, not '" + name + "'");
 }
 
 const char* model_name(int32_t model) {
@@ -163,7 +173,7 @@ int32_t model_of(const std::string& name) {
     throw UsageError("--model takes bright-disc, dark-disc, dark-ring, bright-ring or dome, not '" + name + "'");
 }
 
-Vision make_vision(const Args& args, const std::string& contrast, bool fluorescence) {
+Vision make_vision(const Args& args, const std::string& contrast, const std::string& refine, bool fluorescence) {
     otf_vision_options o;
     check(otf_vision_options_init(&o, sizeof o));
     o.pixel_size_um = args.number("pixel-size-um", o.pixel_size_um);
@@ -178,6 +188,7 @@ Vision make_vision(const Args& args, const std::string& contrast, bool fluoresce
         o.threshold = threshold;
     }
     if (!contrast.empty()) o.contrast = contrast_of(contrast);
+    if (!refine.empty()) o.refine = refine_of(refine);
     if (fluorescence) o.classify_channel = OTF_CLASSIFY_FLUORESCENCE;
     otf_vision* raw = nullptr;
     check(otf_vision_new(&raw, &o));
@@ -293,6 +304,7 @@ int detect_command(const std::vector<std::string>& words) {
     const std::string fluorescence = take_text(rest, "fluorescence");
     const std::string overlay = take_text(rest, "overlay");
     const std::string contrast = take_text(rest, "contrast");
+    const std::string refine = take_text(rest, "refine");
     const Args args(rest, {"pixel-size-um", "min-radius-px", "max-radius-px", "threshold", "page"}, {"json", "csv"});
     if (files.size() != 1) throw UsageError("detect takes one IMAGE");
     if (args.flag("json") && args.flag("csv")) throw UsageError("choose --json or --csv");
@@ -300,7 +312,7 @@ int detect_command(const std::vector<std::string>& words) {
     if (!(page_number >= 0) || page_number != std::floor(page_number) || page_number > 1e9)
         throw UsageError("--page takes a whole number from 0");
     const std::size_t page = static_cast<std::size_t>(page_number);
-    const Vision vision = make_vision(args, contrast, !fluorescence.empty());
+    const Vision vision = make_vision(args, contrast, refine, !fluorescence.empty());
     const std::size_t pages = pages_of(files[0]);
     const cv::Mat frame = read_image(files[0], page);
     json warnings = json::array();
@@ -407,8 +419,9 @@ int track_command(const std::vector<std::string>& words) {
     std::vector<std::string> rest;
     const std::vector<std::string> files = positionals(words, value_options, rest);
     const std::string contrast = take_text(rest, "contrast");
+    const std::string refine = take_text(rest, "refine");
     std::vector<std::string> numbers = value_options;
-    numbers.erase(std::find(numbers.begin(), numbers.end(), "contrast"));
+    for (const char* text : {"contrast", "refine"}) numbers.erase(std::find(numbers.begin(), numbers.end(), text));
     const Args args(rest, numbers, {"json", "csv"});
     if (files.empty()) throw UsageError("track needs FRAMES, a STACK or a VIDEO");
     if (args.flag("json") && args.flag("csv")) throw UsageError("choose --json or --csv");
@@ -418,7 +431,7 @@ int track_command(const std::vector<std::string>& words) {
         throw UsageError("give both --beam-x-px and --beam-y-px, or neither");
     const int32_t beam_on = std::isnan(beam_x) ? 0 : 1;
 
-    const Vision vision = make_vision(args, contrast, false);
+    const Vision vision = make_vision(args, contrast, refine, false);
     FrameSource source(files);
     otf_tracker_options to;
     check(otf_tracker_options_init(&to, sizeof to));

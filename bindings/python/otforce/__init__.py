@@ -21,7 +21,7 @@ from . import calibration, learning, metrics  # noqa: E402
 from .trap import Trap  # noqa: E402
 from .teleop import Teleop, Tick  # noqa: E402
 from . import vision  # noqa: E402
-from .enums import ClassifyChannel, Contrast, ImageModel, PixelFormat, SphereFlag, SphereKind, ThresholdPolicy  # noqa: E402
+from .enums import ClassifyChannel, Contrast, ImageModel, PixelFormat, Refine, SphereFlag, SphereKind, ThresholdPolicy  # noqa: E402
 from .enums import LearningRows, PsdDetector, PsdQuality, PsdUnits  # noqa: E402
 from .session import Session, SessionTick  # noqa: E402
 from .enums import (EventKind, FeedbackMode, FinishReason, SessionFlag, SessionInvalid,  # noqa: E402
@@ -34,7 +34,8 @@ __all__ = [
     "physics", "Frames", "Scene", "Guidance", "Governor", "Forces", "Plan",
     "AxisBit", "EscapeDistribution", "TeleopFault", "TeleopFlag",
     "calibration", "learning", "metrics", "Trap", "Teleop", "Tick",
-    "vision", "ClassifyChannel", "Contrast", "ImageModel", "PixelFormat", "SphereFlag", "SphereKind", "ThresholdPolicy",
+    "vision", "ClassifyChannel", "Contrast", "ImageModel", "PixelFormat", "Refine", "SphereFlag", "SphereKind",
+    "ThresholdPolicy",
     "LearningRows", "PsdDetector", "PsdQuality", "PsdUnits",
     "Session", "SessionTick", "EventKind", "FinishReason", "SessionFlag", "SessionInvalid",
     "SessionOutcome", "SessionSphereFlag", "FeedbackMode",

@@ -228,6 +228,11 @@ class Contrast(IntEnum):         # otf_contrast (vision.h)
     RING = 3
 
 
+class Refine(IntEnum):           # otf_refine (vision.h)
+    PROFILE = 0
+    RADIAL = 1
+
+
 class SphereFlag(IntFlag):       # otf_sphere_flag (vision.h)
     NO_SIGMA = 1
     AT_EDGE = 2
@@ -306,6 +311,7 @@ C_ENUMS = {
     "otf_classify_channel": (ClassifyChannel, "OTF_CLASSIFY_"),
     "otf_image_model": (ImageModel, "OTF_MODEL_"),
     "otf_contrast": (Contrast, "OTF_CONTRAST_"),
+    "otf_refine": (Refine, "OTF_REFINE_"),
     "otf_sphere_flag": (SphereFlag, "OTF_SPHERE_"),
     "otf_session_outcome": (SessionOutcome, "OTF_OUTCOME_"),
     "otf_session_finish_reason": (FinishReason, "OTF_FINISH_"),

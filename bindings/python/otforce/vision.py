@@ -19,7 +19,7 @@ class VisionOptions(Structure):
     _fields_ = [("struct_size", c_uint32), ("threshold_policy", c_int32), ("pixel_size_um", c_double),
                 ("min_radius_px", c_double), ("max_radius_px", c_double), ("threshold", c_double),
                 ("classify_channel", c_int32), ("reserved0", c_int32), ("class_contrast", c_double),
-                ("contrast", c_int32), ("reserved1", c_int32)]
+                ("contrast", c_int32), ("refine", c_int32)]
 
 
 class VisionRoi(Structure):
@@ -143,7 +143,7 @@ def _spheres_in(spheres: Sequence[Any]) -> Any:
 class Vision(Handle):
     """Vision(pixel_size_um=0.2, min_radius_px=2, max_radius_px=40, contrast=0, ...): the
     keywords are the fields of otf_vision_options (contrast: 0 auto, 1 bright, 2 dark,
-    3 ring). Each Sphere carries its model (otf_image_model), flags (otf_sphere_flag:
+    3 ring; refine: Refine.PROFILE, the default fit, or Refine.RADIAL, no fit). Each Sphere carries its model (otf_image_model), flags (otf_sphere_flag:
     1 no standard error, NaN sigmas; 2 cut by the frame's edge; 4 not fitted) and quality."""
 
     _kind = "vision"

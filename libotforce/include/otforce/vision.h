@@ -84,6 +84,18 @@ typedef enum otf_contrast {
     OTF_CONTRAST_RING = 3    /* rings of either polarity */
 } otf_contrast;
 
+/* How a disc's centre and radius are refined from its seed (rings are never fitted). */
+typedef enum otf_refine {
+    OTF_REFINE_PROFILE = 0, /* a least-squares fit of the image model (blurred disc or dome),
+                               jointly for touching spheres: at the Cramer-Rao bound, 0.2-0.5
+                               ms a sphere on crowded real frames */
+    OTF_REFINE_RADIAL = 1   /* no fit: the brightness centre over pixels symmetric about it and
+                               the radius of the profile's half-height edge (README "Vision");
+                               4-5 times faster on crowded real frames, 1.3-1.6 x the bound
+                               for a single sphere, 0.1-0.2 px for touching ones. Flagged
+                               OTF_SPHERE_NO_FIT; model a disc of the frame's contrast */
+} otf_refine;
+
 /* Bits of otf_sphere.flags. */
 typedef enum otf_sphere_flag {
     OTF_SPHERE_NO_SIGMA = 1,   /* no standard error could be estimated: sigma_px and
@@ -107,7 +119,8 @@ typedef struct otf_vision_options {
     double class_contrast;      /* the brightness ratio that separates anchors from mobile
                                    spheres; default 1.4 */
     int32_t contrast;           /* otf_contrast; default OTF_CONTRAST_AUTO */
-    int32_t reserved1;          /* zero */
+    int32_t refine;             /* otf_refine; default OTF_REFINE_PROFILE (was reserved1,
+                                   which had to be zero: the same layout and meaning) */
 } otf_vision_options;
 
 /* One sphere: a detection, or a sphere of a scene to render. Append-only record. */
@@ -123,14 +136,18 @@ typedef struct otf_sphere {
     double amplitude;     /* plateau height above background, pixel values */
     double intensity;     /* background-subtracted integral: amplitude * pi * radius_px^2 */
     double background;    /* local background, pixel values */
-    double psf_sigma_px;  /* fitted blur */
-    double sigma_px;      /* standard error of each centre coordinate, from the fit; NaN
-                             with OTF_SPHERE_NO_SIGMA when there is none */
+    double psf_sigma_px;  /* fitted blur (OTF_REFINE_RADIAL: from the edge's slope; NaN for
+                             rings and where the slope gives none) */
+    double sigma_px;      /* standard error of each centre coordinate, from the fit (or the
+                             estimator's noise propagation); NaN with OTF_SPHERE_NO_SIGMA when
+                             there is none */
     double sigma_radius_px; /* standard error of radius_px; NaN likewise */
     int32_t model;        /* otf_image_model that was fitted; renderer: ignored */
     int32_t flags;        /* otf_sphere_flag bits; renderer: ignored */
     double quality;       /* 0 to 1: the share of the pixel variance in the sphere's window
-                             that the model explains (R^2 of the fit); renderer: ignored */
+                             that the model explains (R^2 of the fit; without a fit, the
+                             share of the edge's open sectors that agree with its radius, of
+                             a ring's rays on its circle); renderer: ignored */
 } otf_sphere;
 
 typedef struct otf_vision otf_vision;

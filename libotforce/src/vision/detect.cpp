@@ -51,7 +51,7 @@ const std::array<FieldSpan, 11>& Detector::fields() {
         OTF_FIELD(otf_vision_options, reserved0),
         OTF_FIELD(otf_vision_options, class_contrast),
         OTF_FIELD(otf_vision_options, contrast),
-        OTF_FIELD(otf_vision_options, reserved1),
+        OTF_FIELD(otf_vision_options, refine),
     };
     return table;
 }
@@ -95,8 +95,10 @@ Detector::Detector(const otf_vision_options& o) : options_(o) {
     if (o.classify_channel < OTF_CLASSIFY_INTENSITY || o.classify_channel > OTF_CLASSIFY_NONE)
         throw Error(OTF_E_INVALID_ARG, "classify_channel is " + std::to_string(o.classify_channel) +
                                            "; it must be an otf_classify_channel");
-    if (o.reserved0 != 0 || o.reserved1 != 0)
-        throw Error(OTF_E_INVALID_ARG, "reserved0 and reserved1 must be zero");
+    if (o.reserved0 != 0) throw Error(OTF_E_INVALID_ARG, "reserved0 must be zero");
+    if (o.refine != OTF_REFINE_PROFILE && o.refine != OTF_REFINE_RADIAL)
+        throw Error(OTF_E_INVALID_ARG, "refine is " + std::to_string(o.refine) +
+                                           "; it must be OTF_REFINE_PROFILE or OTF_REFINE_RADIAL");
     if (o.contrast < OTF_CONTRAST_AUTO || o.contrast > OTF_CONTRAST_RING)
         throw Error(OTF_E_INVALID_ARG, "contrast is " + std::to_string(o.contrast) +
                                            "; it must be an otf_contrast");
@@ -849,8 +851,9 @@ Detector::Detection Detector::detect_in(const FrameView& raw, const Prior* prior
         return others;
     };
     // Profile-free centres: radial symmetry about each seed (a tracked sphere's fit is
-    // already better).
-    for (int i = 0; i < n && prior == nullptr; ++i) {
+    // already better; without a fit the brightness centre below is).
+    const bool radial = options_.refine == OTF_REFINE_RADIAL && contrast != OTF_CONTRAST_RING;
+    for (int i = 0; i < n && prior == nullptr && !radial; ++i) {
         const Centre c = radial_symmetry_centre(frame, seeds[i].x, seeds[i].y, window(seeds[i]), others_of(i));
         if (c.ok && std::hypot(c.x - seeds[i].x, c.y - seeds[i].y) < 0.5 * seeds[i].extent + 1.0)
             seeds[i].x = c.x, seeds[i].y = c.y;
@@ -944,6 +947,80 @@ Detector::Detection Detector::detect_in(const FrameView& raw, const Prior* prior
                    std::fabs(e.ring - e.inside) / 10.0, dark_centre ? OTF_MODEL_DARK_RING : OTF_MODEL_BRIGHT_RING,
                    OTF_SPHERE_NO_FIT, circle.share, 0);
             accepted.push_back({circle.x, circle.y, 1.05 * seeds[i].extent});
+        }
+    } else if (radial) {
+        // No fit (OTF_REFINE_RADIAL): the brightness centre about the seed, within its
+        // extent and 3 px (a PSF's reach), then the edge about that centre (disc_edge:
+        // radius, blur, levels). A neighbour's image is left out to its extent and half a
+        // pixel (about its radius and a pixel), and brightness_centre leaves out its mirror
+        // image too, so the pixels left are symmetric about the centre; the neighbour's blur
+        // beyond that is not modelled, which is the error of touching spheres here (README
+        // "Vision"). Leaving out more (its extent and 1.5 or 3 px) cost recall in clusters,
+        // where a sphere's own disc went with its neighbours'; less (the extent alone) let
+        // the neighbour's edge pull the centre.
+        struct Candidate {
+            Centre centre;
+            DiscEdge edge;
+            double sd_xy;
+            int neighbours;
+        };
+        std::vector<Candidate> candidates(static_cast<std::size_t>(n));
+        std::vector<int> by_height;
+        for (int i = 0; i < n; ++i) {
+            const Seed& sd = seeds[i];
+            const double guess = std::max(sd.extent, min_r), reach = guess + 6.0;
+            std::vector<Exclusion> near;
+            grid.near(sd.x, sd.y, reach + max_r + 4.0, [&](int j) {
+                // A seed centred inside this one's disc is a second seed on it: not left
+                // out (the dimmer answer is dropped below).
+                const Seed& o = seeds[j];
+                const double d2 = (o.x - sd.x) * (o.x - sd.x) + (o.y - sd.y) * (o.y - sd.y);
+                const double far = reach + 3.0 + o.extent + 0.5, same = 0.5 * guess;
+                if (j == i || d2 >= far * far || d2 <= same * same) return;
+                near.push_back({o.x, o.y, o.extent + 0.5});
+            });
+            // The centre moves by 3 px at most (in the pixels the patch spans).
+            const Patch patch = make_patch(frame, sd.x, sd.y, reach + 3.0, near);
+            const Centre c = brightness_centre(patch, sd.x, sd.y, guess + 3.0, background, sign);
+            if (!c.ok || std::hypot(c.x - sd.x, c.y - sd.y) > 3.0) continue;
+            const DiscEdge e = disc_edge(patch, c.x, c.y, guess, reach, background);
+            const double amplitude = e.plateau - e.background;
+            // A sphere stands out of the raw noise (floored at half a level), lies in the
+            // frame and the radius range, and most of its edge is where the profile says.
+            if (!e.ok || !(sign * amplitude > 3.0 * std::max(raw_sd, 0.5)) || !in_range(e.radius) ||
+                !in_frame(c.x, c.y) || e.share < 0.5)
+                continue;
+            // The noise of a pixel: the background's, and on the disc the plateau's (shot
+            // noise), linear in between.
+            const double noise_var = raw_sd * raw_sd;
+            const double sd_xy =
+                brightness_centre_sd(patch, c.x, c.y, guess + 3.0, background, sign, noise_var,
+                                     std::isfinite(e.inner_sd) ? (e.inner_sd * e.inner_sd - noise_var) / std::fabs(amplitude) : 0.0);
+            candidates[i] = {c, e, sd_xy, static_cast<int>(near.size())};
+            by_height.push_back(i);
+        }
+        // Spheres in one plane do not overlap: of two discs closer than 0.7 of their radii's
+        // sum, the fainter is a second seed on one sphere, or the neck between two touching
+        // ones (a seed there finds the two edges' light), and is dropped.
+        auto height = [&](int i) { return sign * (candidates[i].edge.plateau - candidates[i].edge.background); };
+        std::sort(by_height.begin(), by_height.end(), [&](int a, int b) { return height(a) > height(b); });
+        std::vector<char> kept_seed(static_cast<std::size_t>(n), 0);
+        for (int i : by_height) {
+            const Candidate& a = candidates[i];
+            bool overlaps = false;
+            grid.near(seeds[i].x, seeds[i].y, a.edge.radius + 1.1 * max_r + 8.0, [&](int j) {
+                if (!kept_seed[j]) return;
+                const Candidate& b = candidates[j];
+                const double d = std::hypot(a.centre.x - b.centre.x, a.centre.y - b.centre.y);
+                overlaps = overlaps || d < 0.7 * (a.edge.radius + b.edge.radius);
+            });
+            if (overlaps) continue;
+            kept_seed[i] = 1;
+            const DiscEdge& e = a.edge;
+            record(a.centre.x, a.centre.y, e.radius, e.plateau - e.background, e.background, e.sigma, a.sd_xy,
+                   e.sd_radius, e.sd_plateau, sign < 0 ? OTF_MODEL_DARK_DISC : OTF_MODEL_BRIGHT_DISC,
+                   OTF_SPHERE_NO_FIT | (std::isnan(a.sd_xy) || std::isnan(e.sd_radius) ? OTF_SPHERE_NO_SIGMA : 0),
+                   e.share, a.neighbours);
         }
     } else {
         constexpr double start_sigma = 1.2;  // the fit's starting PSF s.d.

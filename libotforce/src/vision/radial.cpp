@@ -1,6 +1,7 @@
 #include "vision/radial.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -128,6 +129,194 @@ Edge ring_edge(const FrameView& frame, double x, double y, double guess_px, doub
     edge.radius = crossing(edge.inside, edge.ring);
     edge.ok = std::isfinite(edge.radius) && std::fabs(edge.ring - edge.inside) > 0.0;
     return edge;
+}
+
+Patch make_patch(const FrameView& frame, double x, double y, double reach_px, const std::vector<Exclusion>& others) {
+    Patch p;
+    p.c0 = static_cast<int>(std::floor(x - reach_px));
+    p.r0 = static_cast<int>(std::floor(y - reach_px));
+    p.cols = static_cast<int>(std::ceil(x + reach_px)) - p.c0 + 1;
+    p.rows = static_cast<int>(std::ceil(y + reach_px)) - p.r0 + 1;
+    p.values.assign(static_cast<std::size_t>(p.cols) * static_cast<std::size_t>(p.rows), std::nanf(""));
+    const int c0 = std::max(p.c0, 0), c1 = std::min(p.c0 + p.cols, frame.width);
+    for (int r = std::max(p.r0, 0); r < std::min(p.r0 + p.rows, frame.height); ++r) {
+        float* row = p.values.data() + static_cast<std::size_t>(r - p.r0) * p.cols - p.c0;
+        for (int c = c0; c < c1; ++c) row[c] = pixel_at(frame, c, r);
+        // Each exclusion's chord of this row: the columns strictly inside its circle.
+        for (const Exclusion& e : others) {
+            const double dy = r - e.y, h2 = e.radius * e.radius - dy * dy;
+            if (h2 <= 0.0) continue;
+            const double h = std::sqrt(h2);
+            for (int c = std::max(c0, static_cast<int>(std::floor(e.x - h)));
+                 c <= std::min(c1 - 1, static_cast<int>(std::ceil(e.x + h))); ++c)
+                if ((c - e.x) * (c - e.x) + dy * dy < e.radius * e.radius) row[c] = std::nanf("");
+        }
+    }
+    return p;
+}
+
+DiscEdge disc_edge(const Patch& patch, double x, double y, double guess_px, double reach_px, double background) {
+    constexpr double bin = 0.5;
+    constexpr int sectors = 8;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    DiscEdge out{nan, nan, nan, nan, nan, nan, nan, 0.0, false};
+    const int bins = static_cast<int>(reach_px / bin) + 1;
+    // Per sector and bin: the pixels' sum, count and summed radius; the last sector row is
+    // the whole profile.
+    struct Bin {
+        double sum = 0, count = 0, at = 0;
+    };
+    std::vector<Bin> profile(static_cast<std::size_t>((sectors + 1) * bins));
+    std::array<double, sectors> read{}, left_out{};  // pixels of each sector's edge zone
+    double outer_sum = 0, outer_count = 0, inner_sum = 0, inner_sum2 = 0, inner_count = 0;
+    const double inner = std::max(0.5 * guess_px, 1.0), outer = guess_px + 3.0, zone = guess_px + 2.0;
+    const int c0 = static_cast<int>(std::floor(x - reach_px)), c1 = static_cast<int>(std::ceil(x + reach_px));
+    const int r0 = static_cast<int>(std::floor(y - reach_px)), r1 = static_cast<int>(std::ceil(y + reach_px));
+    for (int r = r0; r <= r1; ++r)
+        for (int c = c0; c <= c1; ++c) {
+            const double dx = c - x, dy = r - y, rho2 = dx * dx + dy * dy;
+            if (rho2 >= reach_px * reach_px) continue;
+            // The octant, from the signs and the larger component: no atan2.
+            const int sector = (dy < 0 ? 4 : 0) + (dx < 0 ? 2 : 0) + (std::fabs(dx) < std::fabs(dy) ? 1 : 0);
+            const bool edge_zone = rho2 < zone * zone;
+            read[sector] += edge_zone;
+            const float v = patch.at(c, r);
+            if (std::isnan(v)) {
+                left_out[sector] += edge_zone;
+                continue;
+            }
+            const double rho = std::sqrt(rho2);
+            const int k = static_cast<int>(rho / bin);
+            for (const int row : {sector, sectors}) {
+                Bin& b = profile[static_cast<std::size_t>(row * bins + k)];
+                b.sum += v, b.count += 1, b.at += rho;
+            }
+            if (rho < inner) inner_sum += v, inner_sum2 += static_cast<double>(v) * v, inner_count += 1;
+            if (rho >= outer) outer_sum += v, outer_count += 1;
+        }
+    if (inner_count == 0) return out;
+    out.plateau = inner_sum / inner_count;
+    out.background = outer_count >= 8 ? outer_sum / outer_count : background;
+    if (inner_count > 1) {
+        out.inner_sd = std::sqrt(std::max(inner_sum2 - inner_sum * out.plateau, 0.0) / (inner_count - 1));
+        out.sd_plateau = out.inner_sd / std::sqrt(inner_count);
+    }
+    const double mid = 0.5 * (out.plateau + out.background);
+    const bool bright = out.plateau > out.background;
+    // Outward from the centre, the first crossing of the midpoint between two non-empty
+    // bins: its radius, and the profile's slope there (per px).
+    auto crossing = [&](int row, double* slope) {
+        const Bin* b = profile.data() + row * bins;
+        int last = -1;
+        for (int k = 0; k < bins; ++k) {
+            if (b[k].count == 0) continue;
+            const double v = b[k].sum / b[k].count;
+            if (last >= 0 && (bright ? v <= mid : v >= mid)) {
+                const double lo = b[last].sum / b[last].count;
+                const double r_lo = b[last].at / b[last].count, r_hi = b[k].at / b[k].count;
+                if (lo == v || r_hi <= r_lo) return nan;
+                if (slope != nullptr) *slope = (v - lo) / (r_hi - r_lo);
+                return r_lo + (mid - lo) / (v - lo) * (r_hi - r_lo);
+            }
+            last = k;
+        }
+        return nan;
+    };
+    double slope = nan;
+    const double half = crossing(sectors, &slope);
+    if (!std::isfinite(half)) return out;
+    // The slope at u = 0 is A phi(0) / s, with A the plateau's height over the background.
+    const double height = std::fabs(out.plateau - out.background);
+    if (std::isfinite(slope) && std::fabs(slope) > 0.0)
+        out.sigma = std::clamp(height / (std::sqrt(2.0 * M_PI) * std::fabs(slope)), 0.3, 6.0);
+    auto corrected = [&](double r) { return std::isfinite(out.sigma) ? r + out.sigma * out.sigma / (2.0 * r) : r; };
+    out.radius = corrected(half);
+    // A sector whose edge zone is more than a third left out (a neighbour, the frame's
+    // edge) has no say.
+    std::vector<double> each;
+    int open = 0;
+    for (int k = 0; k < sectors; ++k) {
+        if (left_out[k] > read[k] / 3.0) continue;
+        ++open;
+        const double r = crossing(k, nullptr);
+        if (std::isfinite(r)) each.push_back(corrected(r));
+    }
+    double mean = 0, ss = 0;
+    int agree = 0;
+    for (double r : each) mean += r;
+    if (!each.empty()) mean /= static_cast<double>(each.size());
+    for (double r : each) {
+        ss += (r - mean) * (r - mean);
+        agree += std::fabs(r - out.radius) <= std::max(0.5, 0.15 * out.radius);
+    }
+    const double m = static_cast<double>(each.size());
+    if (each.size() >= 4) out.sd_radius = std::sqrt(ss / (m - 1.0) / m);
+    out.share = open >= 3 ? agree / static_cast<double>(open) : 0.0;
+    out.ok = true;
+    return out;
+}
+
+namespace {
+
+// Calls each(dx, dy, value) for the pixels within mask_px of (x, y) that are read and whose
+// mirror image's nearest pixel is read too; returns their count. The mirror of column c is
+// floor(2x - c + 0.5) = floor(2x + 0.5) - c, so the pairs are found by index.
+template <class F>
+int each_symmetric(const Patch& patch, double x, double y, double mask_px, F each) {
+    const int mirror_c = static_cast<int>(std::floor(2.0 * x + 0.5)), mirror_r = static_cast<int>(std::floor(2.0 * y + 0.5));
+    const int last_c = patch.c0 + patch.cols - 1, last_r = patch.r0 + patch.rows - 1;
+    // Rows and columns whose mirror lies in the patch too.
+    const int r0 = std::max({static_cast<int>(std::ceil(y - mask_px)), patch.r0, mirror_r - last_r});
+    const int r1 = std::min({static_cast<int>(std::floor(y + mask_px)), last_r, mirror_r - patch.r0});
+    const int lo_c = std::max(patch.c0, mirror_c - last_c), hi_c = std::min(last_c, mirror_c - patch.c0);
+    int count = 0;
+    for (int r = r0; r <= r1; ++r) {
+        const double dy = r - y, half = std::sqrt(std::max(mask_px * mask_px - dy * dy, 0.0));
+        const int c0 = std::max(static_cast<int>(std::ceil(x - half)), lo_c);
+        const int c1 = std::min(static_cast<int>(std::floor(x + half)), hi_c);
+        const float* row = patch.values.data() + static_cast<std::size_t>(r - patch.r0) * patch.cols - patch.c0;
+        const float* mirror = patch.values.data() + static_cast<std::size_t>(mirror_r - r - patch.r0) * patch.cols - patch.c0;
+        for (int c = c0; c <= c1; ++c) {
+            const float v = row[c];
+            if (std::isnan(v) || std::isnan(mirror[mirror_c - c])) continue;
+            each(c - x, dy, v);
+            ++count;
+        }
+    }
+    return count;
+}
+
+}  // namespace
+
+Centre brightness_centre(const Patch& patch, double x, double y, double mask_px, double background, double sign) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    Centre at{x, y, nan, false};
+    for (int pass = 0; pass < 4; ++pass) {
+        double w_sum = 0, wx = 0, wy = 0;
+        const int count = each_symmetric(patch, at.x, at.y, mask_px, [&](double dx, double dy, float v) {
+            const double w = sign * (v - background);
+            w_sum += w, wx += w * dx, wy += w * dy;
+        });
+        if (count < 8 || !(w_sum > 0.0)) return at;
+        const double move_x = wx / w_sum, move_y = wy / w_sum;
+        at.x += move_x, at.y += move_y;
+        at.ok = std::isfinite(at.x) && std::isfinite(at.y) && std::hypot(at.x - x, at.y - y) <= mask_px;
+        if (!at.ok) return {x, y, nan, false};
+        if (std::hypot(move_x, move_y) < 0.01) break;
+    }
+    return at;
+}
+
+double brightness_centre_sd(const Patch& patch, double x, double y, double mask_px, double background, double sign,
+                            double noise_var, double var_per_level) {
+    // x_c - x = sum w dx / sum w: each pixel's noise enters with weight dx / sum w.
+    double w_sum = 0, spread = 0;
+    each_symmetric(patch, x, y, mask_px, [&](double dx, double dy, float v) {
+        const double w = sign * (v - background);
+        w_sum += w;
+        spread += (dx * dx + dy * dy) * std::max(noise_var + var_per_level * std::max(w, 0.0), 0.0);
+    });
+    return w_sum > 0.0 ? std::sqrt(0.5 * spread) / w_sum : std::numeric_limits<double>::quiet_NaN();
 }
 
 namespace {

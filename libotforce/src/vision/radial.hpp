@@ -1,7 +1,8 @@
 // Profile-free estimates of a sphere's centre and edge: the centre of radial symmetry
-// (Parthasarathy, Nature Methods 9, 724 (2012)) and the edge of the azimuthally averaged
-// profile. They seed the profile fits, and are the answer where no profile is modelled
-// (rings: bright-field defocus, physics.md section 9).
+// (Parthasarathy, Nature Methods 9, 724 (2012)), the brightness centre, and the edge of the
+// azimuthally averaged profile. They seed the profile fits, and are the answer where no
+// profile is fitted (rings: bright-field defocus; discs with OTF_REFINE_RADIAL; physics.md
+// section 9).
 #pragma once
 
 #include <vector>
@@ -42,6 +43,59 @@ struct Edge {
 // rendered ring model with ring_ratio 1 that is the radius whatever the blur.
 Edge ring_edge(const FrameView& frame, double x, double y, double guess_px, double reach_px,
                bool dark_centre, double background, const std::vector<Exclusion>& others);
+
+// A window of the frame for the estimates below, NaN where a pixel is left out (inside an
+// exclusion, or off the frame): the exclusions are tested once per sphere, however many
+// passes read it.
+struct Patch {
+    int c0, r0, cols, rows;
+    std::vector<float> values;
+    float at(int c, int r) const {
+        if (c < c0 || r < r0 || c >= c0 + cols || r >= r0 + rows) return std::nanf("");
+        return values[static_cast<std::size_t>(r - r0) * cols + (c - c0)];
+    }
+};
+
+// The frame's pixels in the square within reach_px of (x, y), as a Patch.
+Patch make_patch(const FrameView& frame, double x, double y, double reach_px, const std::vector<Exclusion>& others);
+
+struct DiscEdge {
+    double radius, sd_radius;  // NaN sd_radius: fewer than 4 sectors crossed the edge
+    double plateau;            // the disc's level: the mean inside half of guess_px
+    double inner_sd;           // those pixels' s.d. (the noise on the plateau)
+    double sd_plateau;         // the plateau's standard error
+    double background;         // the annulus beyond the edge
+    double sigma;              // the edge's blur from its slope, NaN if the slope is flat
+    double share;              // of the open sectors, those whose edge lies within 0.15 R (0.5 px) of R
+    bool ok;
+};
+
+// The edge of a blurred disc about (x, y) without a profile fit (physics.md section 9):
+// the azimuthally averaged profile out to reach_px in 0.5 px bins, in 8 sectors as well;
+// the background is the mean of the pixels beyond guess_px + 3 (`background` when fewer
+// than 8 are read), the plateau the mean inside half of guess_px (at least 1 px), and the
+// edge where the profile crosses their midpoint, interpolated linearly. For a disc of
+// radius R blurred by a Gaussian of s.d. s the midpoint lies at u = 0, rho = R - s^2/(2R)
+// (vision/model.hpp), and the slope there is A phi(0) / s: so s comes from the slope and
+// R from the crossing. The crossings of the sectors whose edge zone (to guess_px + 2) is
+// not a third left out give the radius's standard error (their s.d. over sqrt(count)) and
+// the share that agree (0 with fewer than 3 such sectors).
+DiscEdge disc_edge(const Patch& patch, double x, double y, double guess_px, double reach_px, double background);
+
+// The centre of a disc's brightness less `background` within mask_px of the estimate,
+// recentred until it moves less than 0.01 px (at most 4 times): the centroid of Crocker and
+// Grier (J. Colloid Interface Sci. 179, 298 (1996)), trackpy's. A pixel counts only if the
+// pixel nearest its mirror image through the estimate is read too, so a left-out region
+// removes pixels symmetrically and biases nothing; with the mask 3 px past the edge (a
+// PSF's reach) the lattice's circle adds almost none. No standard error (sd NaN):
+// brightness_centre_sd gives it.
+Centre brightness_centre(const Patch& patch, double x, double y, double mask_px, double background, double sign);
+
+// The standard error per coordinate of brightness_centre's answer (x, y), the same pixels
+// read: sqrt(sum d^2 var / 2) / sum w, each pixel's variance noise_var + var_per_level w
+// (w its height above the background, signed as the disc: shot noise grows with it).
+double brightness_centre_sd(const Patch& patch, double x, double y, double mask_px, double background, double sign,
+                            double noise_var, double var_per_level);
 
 struct Circle {
     double x, y, radius;
