@@ -696,6 +696,11 @@ add_custom_target(bench-vision-models
   COMMAND bench_vision --bits 8 --frames 5
   COMMAND bench_vision --crowd 600 --cluster 6 --frames 3
   COMMAND bench_vision --crowd 600 --cluster 6 --frames 3 --bits 8
+  COMMAND bench_vision --model bright-disc --frames 5 --refine radial
+  COMMAND bench_vision --model dark-disc --frames 5 --refine radial
+  COMMAND bench_vision --model dome --frames 5 --refine radial
+  COMMAND bench_vision --bits 8 --frames 5 --refine radial
+  COMMAND bench_vision --crowd 600 --cluster 6 --frames 3 --refine radial
   DEPENDS bench_vision USES_TERMINAL)
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
