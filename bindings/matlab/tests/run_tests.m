@@ -379,6 +379,11 @@ for k = 1:3
   close_to(found(j).radius_px, truth(k, 3), struct('relative', 0, 'absolute', 0.2), 'radius_px');
   assert(found(j).kind == truth(k, 4), 'kind of sphere %d', k);
 end
+% without a fit: the same spheres, each flagged unfitted (OTF_SPHERE_NO_FIT, 4)
+radial = otforce.vision_detect(frame, struct('refine', c.REFINE_RADIAL));
+assert(numel(radial) == 3, 'three spheres without a fit, not %d', numel(radial));
+assert(all(bitand([radial.flags], 4) ~= 0), 'flagged unfitted');
+expect_error(@() otforce.vision_detect(frame, struct('refine', 2)), 'otforce:E_INVALID_ARG', 'refine');
 empty = otforce.vision_detect(uint8(10 * ones(64, 64)));
 assert(isempty(empty));
 expect_error(@() otforce.vision_detect(ones(8, 8)), 'otforce:bad_argument', 'uint8 or uint16');

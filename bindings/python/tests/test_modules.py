@@ -276,6 +276,19 @@ def test_vision_models_and_new_fields():
     assert 0.5 < s.quality <= 1.0
 
 
+def test_vision_without_a_fit():
+    # Refine.RADIAL: the same sphere found without a fit, flagged so, and the option read back.
+    frame = otforce.vision.render([(40.3, 38.6, 10.0)], 96, 80, seed=2)
+    with otforce.vision.Vision(refine=otforce.Refine.RADIAL) as vision:
+        (s,) = vision.detect(frame)
+        assert vision.options["refine"] == otforce.Refine.RADIAL
+    assert s.flags & otforce.SphereFlag.NO_FIT and s.model == otforce.ImageModel.BRIGHT_DISC
+    assert abs(s.x_px - 40.3) < 0.15 and abs(s.y_px - 38.6) < 0.15 and abs(s.radius_px - 10.0) < 0.3
+    assert 0 < s.sigma_px < 0.2
+    with pytest.raises(otforce.OtfError):
+        otforce.vision.Vision(refine=2)
+
+
 def test_vision_8bit_and_empty_frames():
     frame = otforce.vision.render([(30, 30, 8)], 64, 64, pixel_format=otforce.PixelFormat.GRAY8, seed=1)
     assert frame.dtype == np.uint8
