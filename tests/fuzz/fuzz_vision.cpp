@@ -1,7 +1,6 @@
 // libFuzzer target: sphere detection and tracking on arbitrary frames. The first bytes
 // choose the size, the pixel format and the refinement (a fit or none); the rest are the
-// pixels. Every detection must be
-// finite and lie on the frame.
+// pixels. Every detection must be finite and lie on the frame.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
