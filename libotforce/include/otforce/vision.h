@@ -190,8 +190,9 @@ OTF_API int otf_vision_roi_init(otf_vision_roi *roi, uint32_t struct_size);
  * OTF_SPHERE_AT_EDGE where the region's edge cuts an image. With single_sphere, at most one
  * sphere is kept (the one nearest the region's centre), and while successive calls give the
  * same region of the same size and format, each starts where the last frame's sphere was:
- * no segmentation and no radial-symmetry seed, just the profile's fit (a ring's tracing)
- * from the last answer, with its model and background. A fit that is implausible, or ends
+ * no segmentation and no radial-symmetry seed, just the profile's fit (a ring's tracing;
+ * with OTF_REFINE_RADIAL, the centroid and the edge) from the last answer, with its model
+ * and background. A fit that is implausible, or ends
  * further than half the radius and a pixel from its start, has lost the sphere; the region
  * is then detected afresh in the same call. Any other call (otf_vision_detect, another
  * region) ends the following. */
