@@ -196,6 +196,7 @@ int main(int argc, char **argv) {
         else if (strcmp(argv[i], "--radius") == 0) radius = atof(argv[i + 1]);
         else if (strcmp(argv[i], "--refine") == 0 && strcmp(argv[i + 1], "profile") == 0) refine = OTF_REFINE_PROFILE;
         else if (strcmp(argv[i], "--refine") == 0 && strcmp(argv[i + 1], "radial") == 0) refine = OTF_REFINE_RADIAL;
+        else if (strcmp(argv[i], "--refine") == 0) { fprintf(stderr, "bench_vision: --refine takes profile or radial\n"); return 2; }
         else { fprintf(stderr, "bench_vision: unknown option %s\n", argv[i]); return 2; }
     }
     if (crowd > MAX_SPHERES || (bits != 8 && bits != 16)) { fprintf(stderr, "bench_vision: bad options\n"); return 2; }

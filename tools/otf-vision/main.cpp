@@ -62,7 +62,7 @@ const char* const usage_text =
     "  --contrast C        auto (default), bright, dark or ring\n"
     "  --refine M          profile (default): the image model's least-squares fit; radial:\n"
     "                      no fit, the brightness centre and the half-height edge's radius\n"
-    "                      (4-5 times faster on crowded frames; less precise for touching\n"
+    "                      (3-5 times faster on crowded frames; less precise for touching\n"
     "                      spheres, and a dome is sized at its half height)\n"
     "  --min-radius-px R   smallest sphere radius (default 2)\n"
     "  --max-radius-px R   largest (default 40)\n"

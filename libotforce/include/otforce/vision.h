@@ -91,7 +91,7 @@ typedef enum otf_refine {
                                ms a sphere on crowded real frames */
     OTF_REFINE_RADIAL = 1   /* no fit: the brightness centre over pixels symmetric about it and
                                the radius of the profile's half-height edge (README "Vision");
-                               4-5 times faster on crowded real frames, 1.3-1.6 x the bound
+                               3-5 times faster on crowded real frames, 1.3-1.6 x the bound
                                for a single sphere, 0.1-0.2 px for touching ones. Flagged
                                OTF_SPHERE_NO_FIT; model a disc of the frame's contrast */
 } otf_refine;

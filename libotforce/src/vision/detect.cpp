@@ -966,10 +966,12 @@ Detector::Detection Detector::detect_in(const FrameView& raw, const Prior* prior
         };
         std::vector<Candidate> candidates(static_cast<std::size_t>(n));
         std::vector<int> by_height;
+        std::vector<Exclusion> near;
+        Patch patch;
         for (int i = 0; i < n; ++i) {
             const Seed& sd = seeds[i];
             const double guess = std::max(sd.extent, min_r), reach = guess + 6.0;
-            std::vector<Exclusion> near;
+            near.clear();
             grid.near(sd.x, sd.y, reach + max_r + 4.0, [&](int j) {
                 // A seed centred inside this one's disc is a second seed on it: not left
                 // out (the dimmer answer is dropped below).
@@ -980,7 +982,7 @@ Detector::Detection Detector::detect_in(const FrameView& raw, const Prior* prior
                 near.push_back({o.x, o.y, o.extent + 0.5});
             });
             // The centre moves by 3 px at most (in the pixels the patch spans).
-            const Patch patch = make_patch(frame, sd.x, sd.y, reach + 3.0, near);
+            make_patch(frame, sd.x, sd.y, reach + 3.0, near, patch);
             const Centre c = brightness_centre(patch, sd.x, sd.y, guess + 3.0, background, sign);
             if (!c.ok || std::hypot(c.x - sd.x, c.y - sd.y) > 3.0) continue;
             const DiscEdge e = disc_edge(patch, c.x, c.y, guess, reach, background);

@@ -131,8 +131,8 @@ Edge ring_edge(const FrameView& frame, double x, double y, double guess_px, doub
     return edge;
 }
 
-Patch make_patch(const FrameView& frame, double x, double y, double reach_px, const std::vector<Exclusion>& others) {
-    Patch p;
+void make_patch(const FrameView& frame, double x, double y, double reach_px, const std::vector<Exclusion>& others,
+                Patch& p) {
     p.c0 = static_cast<int>(std::floor(x - reach_px));
     p.r0 = static_cast<int>(std::floor(y - reach_px));
     p.cols = static_cast<int>(std::ceil(x + reach_px)) - p.c0 + 1;
@@ -152,7 +152,6 @@ Patch make_patch(const FrameView& frame, double x, double y, double reach_px, co
                 if ((c - e.x) * (c - e.x) + dy * dy < e.radius * e.radius) row[c] = std::nanf("");
         }
     }
-    return p;
 }
 
 DiscEdge disc_edge(const Patch& patch, double x, double y, double guess_px, double reach_px, double background) {

@@ -56,8 +56,10 @@ struct Patch {
     }
 };
 
-// The frame's pixels in the square within reach_px of (x, y), as a Patch.
-Patch make_patch(const FrameView& frame, double x, double y, double reach_px, const std::vector<Exclusion>& others);
+// The frame's pixels in the square within reach_px of (x, y), into `patch` (its buffer
+// reused: a crowded frame makes one per seed, 1000-2700 of them).
+void make_patch(const FrameView& frame, double x, double y, double reach_px, const std::vector<Exclusion>& others,
+                Patch& patch);
 
 struct DiscEdge {
     double radius, sd_radius;  // NaN sd_radius: fewer than 4 sectors crossed the edge
